@@ -1,0 +1,420 @@
+"""Global layer: the shortest collision-free route on the inflated obstacle map, smoothed into curves.
+
+Method: a visibility graph whose nodes sit on the (circumscribed) rounded offsets of every convex footprint
+corner, searched lazily with A* (an edge is checked only when popped, first against a raster of the
+inflated map, then exactly against the footprint edges near the segment via the spatial index). Only edges
+tangent at both ends are generated. A forward and a backward search run interleaved, so an enclosed goal
+(or start) is reported as soon as the smaller side is exhausted. Corners are then filleted with arcs of the
+walker's comfortable turning radius, shrunk where the arc would leave the free space.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..scenario import Obstacle
+from .geometry import ObstacleMap, offset_nodes_many
+
+NODE_ARC_DEG = 45.0  # a corner's rounded offset is approximated with arcs of at most this angle
+
+
+@dataclass
+class PlanResult:
+    """Result of :func:`plan_route`.
+
+    ``path`` is ``(m, 2)`` world xy in metres, densely sampled (spacing <= ``spacing_m``), starting at the
+    start and ending at (or within tolerance of) the goal; empty when not ok. ``corners`` is the unsmoothed
+    shortest polyline ``(k, 2)``. ``target_index[i]`` is the index in ``path`` closest to waypoint i (the
+    last entry is the goal). ``clearance_m`` is the inflation actually used (the preferred one or, in narrow
+    places, the minimum one).
+    """
+
+    ok: bool
+    status: str  # "ok" | "unreachable"
+    message: str
+    path: np.ndarray
+    length_m: float
+    corners: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    target_index: list[int] = field(default_factory=list)
+    clearance_m: float = 0.0
+    plan_time_s: float = 0.0
+
+
+@dataclass
+class _Graph:
+    P: np.ndarray  # (V, 2) node positions
+    A: np.ndarray  # (V, 2) a point on the incoming boundary piece
+    B: np.ndarray  # (V, 2) a point on the outgoing boundary piece
+    N: np.ndarray  # (V, 2) outward unit normal (from the corner to the node)
+
+
+def _graph(omap: ObstacleMap, r: float) -> _Graph:
+    key = round(float(r), 6)
+    g = omap._graph_cache.get(key)
+    if g is not None:
+        return g
+    rn = r * (1.0 + 1e-3) + 1e-4
+    if omap.n:
+        verts = np.concatenate(omap.polys)
+        starts = np.concatenate([[0], np.cumsum([len(p) for p in omap.polys])])
+        Pa, din, dout, Na, _ = offset_nodes_many(verts, starts, rn, NODE_ARC_DEG)
+        ok = omap.clearance(Pa, max_r=r + 0.1) >= r
+        g = _Graph(Pa[ok], (Pa - din)[ok], (Pa + dout)[ok], Na[ok])
+    else:
+        z = np.zeros((0, 2))
+        g = _Graph(z, z, z, z)
+    omap._graph_cache[key] = g
+    return g
+
+
+class _Search:
+    """Lazy A* over the visibility graph plus two terminals (src = V, dst = V + 1)."""
+
+    def __init__(self, omap, graph, r, src, dst, thr_src, thr_dst):
+        self.omap, self.gr, self.r = omap, graph, r
+        V = len(graph.P)
+        self.V = V
+        self.P = np.vstack([graph.P, np.asarray(src, float)[None], np.asarray(dst, float)[None]])
+        self.thr = {V: thr_src, V + 1: thr_dst}
+        self.closed = np.zeros(V + 2, dtype=bool)
+        self.g = np.full(V + 2, np.inf)
+        self.parent = np.full(V + 2, -1, dtype=np.int64)
+        self.dst = self.P[V + 1]
+        self.h = np.hypot(self.P[:, 0] - self.dst[0], self.P[:, 1] - self.dst[1])
+        self.heap: list = [(self.h[V], 0.0, V, -1)]
+        self.done = False
+        self.found = False
+        self.n_checks = 0
+
+    def _edge_ok(self, u: int, v: int) -> bool:
+        thr = self.r
+        reduced = False
+        for w in (u, v):
+            if w >= self.V and self.thr[w] < thr:
+                thr = self.thr[w]
+                reduced = True
+        a, b = self.P[u], self.P[v]
+        self.n_checks += 1
+        if not reduced and self.omap.segment_hits_raster(a, b, self.r):
+            return False
+        return self.omap.segment_min_distance(a, b, thr) >= thr - 1e-7
+
+    def _expand(self, u: int) -> None:
+        gr, V = self.gr, self.V
+        pu = self.P[u]
+        gu = self.g[u]
+        if V:
+            w = pu[None, :] - gr.P  # direction node -> u
+            c1 = w[:, 0] * (gr.A[:, 1] - gr.P[:, 1]) - w[:, 1] * (gr.A[:, 0] - gr.P[:, 0])
+            c2 = w[:, 0] * (gr.B[:, 1] - gr.P[:, 1]) - w[:, 1] * (gr.B[:, 0] - gr.P[:, 0])
+            ok = (c1 * c2 >= -1e-12) & ~self.closed[:V]
+            if u < V:
+                wu = gr.P - pu[None, :]
+                au, bu = gr.A[u] - pu, gr.B[u] - pu
+                d1 = wu[:, 0] * au[1] - wu[:, 1] * au[0]
+                d2 = wu[:, 0] * bu[1] - wu[:, 1] * bu[0]
+                ok &= d1 * d2 >= -1e-12
+                ok[u] = False
+                par = int(self.parent[u])
+                if par >= 0:  # taut: the path bends around u's obstacle, never away from it
+                    du = pu - self.P[par]
+                    side = du[0] * (-gr.N[u, 1]) - du[1] * (-gr.N[u, 0])
+                    turn = du[0] * wu[:, 1] - du[1] * wu[:, 0]
+                    ok &= turn * side >= -1e-9
+            cand = np.nonzero(ok)[0]
+            d = np.hypot(gr.P[cand, 0] - pu[0], gr.P[cand, 1] - pu[1])
+            gs = gu + d
+            fs = gs + self.h[cand]
+            for f, gg, v in zip(fs.tolist(), gs.tolist(), cand.tolist(), strict=True):
+                heapq.heappush(self.heap, (f, gg, v, u))
+        if not self.closed[V + 1]:
+            tangent_ok = True
+            if u < V:
+                w2 = self.dst - pu
+                au, bu = gr.A[u] - pu, gr.B[u] - pu
+                tangent_ok = (w2[0] * au[1] - w2[1] * au[0]) * (w2[0] * bu[1] - w2[1] * bu[0]) >= -1e-12
+            if tangent_ok:
+                gg = gu + float(self.h[u])
+                heapq.heappush(self.heap, (gg, gg, V + 1, u))
+
+    def step(self) -> None:
+        """Pop one entry. Sets ``done`` (and ``found``) when the search ends."""
+        while self.heap:
+            f, gg, v, u = heapq.heappop(self.heap)
+            if self.closed[v]:
+                continue
+            if u >= 0 and not self._edge_ok(u, v):
+                return
+            self.closed[v] = True
+            self.g[v] = gg
+            self.parent[v] = u
+            if v == self.V + 1:
+                self.done = self.found = True
+                return
+            self._expand(v)
+            return
+        self.done = True
+
+    def path(self) -> np.ndarray:
+        out = []
+        v = self.V + 1
+        while v >= 0:
+            out.append(self.P[v])
+            v = int(self.parent[v])
+        return np.array(out[::-1])
+
+
+def _shortest(omap: ObstacleMap, r: float, src, dst, thr_src: float, thr_dst: float, max_steps: int):
+    """Returns (polyline or None, side) with side "start"/"target" naming the enclosed end on failure."""
+    graph = _graph(omap, r)
+    fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst)
+    bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src)
+    for _ in range(max_steps):
+        fwd.step()
+        if fwd.done:
+            return (fwd.path(), "") if fwd.found else (None, "start")
+        bwd.step()
+        if bwd.done:
+            return (bwd.path()[::-1].copy(), "") if bwd.found else (None, "target")
+    return None, "budget"
+
+
+def _approach_point(omap: ObstacleMap, target: np.ndarray, r: float, tol: float) -> np.ndarray | None:
+    """The point within ``tol`` of ``target`` nearest to it that has clearance >= r (or None)."""
+    rad = np.array([0.2, 0.35, 0.5, 0.65, 0.8, 0.9]) * tol
+    ang = np.linspace(0.0, 2 * math.pi, 36, endpoint=False)
+    rr, aa = np.meshgrid(rad, ang, indexing="ij")
+    pts = target[None, :] + np.column_stack([(rr * np.cos(aa)).ravel(), (rr * np.sin(aa)).ravel()])
+    c = omap.clearance(pts, max_r=r + 0.05)
+    ok = np.nonzero(c >= r * 1.001)[0]
+    if len(ok) == 0:
+        return None
+    return pts[ok[0]]
+
+
+def _fmt(p) -> str:
+    return f"({float(p[0]):.2f}, {float(p[1]):.2f})"
+
+
+def _polyline_clearance(omap: ObstacleMap, pts: np.ndarray, cap: float) -> np.ndarray:
+    return omap.clearance(pts, max_r=cap)
+
+
+def _sample_segment(a: np.ndarray, b: np.ndarray, spacing: float) -> np.ndarray:
+    n = max(1, int(math.ceil(float(np.hypot(*(b - a))) / spacing)))
+    t = np.arange(n) / n
+    return a[None, :] + t[:, None] * (b - a)[None, :]
+
+
+def _fillet(p0, p1, p2, R: float, tmax_in: float, tmax_out: float):
+    """Arc tangent to p0-p1 and p1-p2 of radius <= R. Returns (t_start, t_end, center, R_eff, a0, dtheta)."""
+    u = p1 - p0
+    v = p2 - p1
+    lu, lv = float(np.hypot(*u)), float(np.hypot(*v))
+    if lu < 1e-9 or lv < 1e-9:
+        return None
+    u, v = u / lu, v / lv
+    cr = u[0] * v[1] - u[1] * v[0]
+    theta = math.atan2(cr, float(np.dot(u, v)))  # turning angle, + = left
+    if abs(theta) < 1e-3:
+        return None
+    th = abs(theta)
+    if th > math.pi - 1e-3:
+        return None
+    t = R * math.tan(th / 2)
+    t = min(t, tmax_in, tmax_out)
+    Re = t / math.tan(th / 2)
+    if Re < 1e-3:
+        return None
+    s = 1.0 if theta > 0 else -1.0
+    ts = p1 - u * t
+    te = p1 + v * t
+    nrm = np.array([-u[1], u[0]]) * s  # towards the centre
+    c = ts + nrm * Re
+    a0 = math.atan2(ts[1] - c[1], ts[0] - c[0])
+    return ts, te, c, Re, a0, s * th
+
+
+def _arc_points(c, Re, a0, dth, spacing):
+    n = max(2, int(math.ceil(abs(dth) * Re / spacing)) + 1)
+    a = a0 + np.linspace(0.0, dth, n)
+    return np.column_stack([c[0] + Re * np.cos(a), c[1] + Re * np.sin(a)])
+
+
+def smooth_polyline(
+    omap: ObstacleMap,
+    corners: np.ndarray,
+    clearance_m: float,
+    turn_radius_m: float,
+    spacing_m: float,
+    protect: Sequence[int] = (),
+    protect_cut_m: float = 0.2,
+) -> np.ndarray:
+    """Fillet the interior corners of ``corners`` ``(k, 2)`` with arcs of radius <= ``turn_radius_m``.
+
+    Each fillet is checked against the map: its points must keep the clearance of the unsmoothed corner
+    (at most ``clearance_m``); otherwise the radius is halved (down to no fillet). Corners listed in
+    ``protect`` (waypoints) are cut by at most ``protect_cut_m``. Returns a dense ``(m, 2)`` polyline.
+    """
+    k = len(corners)
+    if k < 2:
+        return corners.copy()
+    seg_len = np.hypot(*(np.diff(corners, axis=0).T))
+    # how much of each segment a fillet at either end may use
+    avail_in = np.zeros(k)
+    avail_out = np.zeros(k)
+    for i in range(1, k - 1):
+        avail_in[i] = seg_len[i - 1] * (1.0 if i - 1 == 0 else 0.5)
+        avail_out[i] = seg_len[i] * (1.0 if i + 1 == k - 1 else 0.5)
+    fillets: list = [None] * k
+    for i in range(1, k - 1):
+        p0, p1, p2 = corners[i - 1], corners[i], corners[i + 1]
+        local = np.vstack(
+            [_sample_segment(p0 + 0.5 * (p1 - p0), p1, spacing_m), _sample_segment(p1, p2, spacing_m)]
+        )
+        need = min(clearance_m, float(_polyline_clearance(omap, local, clearance_m + 0.1).min())) - 1e-6
+        R = turn_radius_m
+        for _ in range(6):
+            f = _fillet(p0, p1, p2, R, avail_in[i], avail_out[i])
+            if f is None:
+                break
+            ts, te, c, Re, a0, dth = f
+            if i in protect:
+                cut = Re * (1.0 / math.cos(abs(dth) / 2) - 1.0)
+                if cut > protect_cut_m:
+                    R = R * 0.5
+                    continue
+            arc = _arc_points(c, Re, a0, dth, spacing_m)
+            if float(omap.clearance(arc, max_r=clearance_m + 0.1).min()) >= need:
+                fillets[i] = f
+                break
+            R *= 0.5
+    out = []
+    cur = corners[0]
+    for i in range(1, k):
+        f = fillets[i] if i < k - 1 else None
+        end = f[0] if f is not None else corners[i]
+        out.append(_sample_segment(cur, end, spacing_m))
+        if f is not None:
+            ts, te, c, Re, a0, dth = f
+            arc = _arc_points(c, Re, a0, dth, spacing_m)
+            out.append(arc[:-1])
+            cur = te
+        else:
+            cur = corners[i]
+    out.append(corners[-1][None, :])
+    return np.vstack(out)
+
+
+def plan_route(
+    start_xy: Sequence[float],
+    start_heading_rad: float,
+    goal_xy: Sequence[float],
+    waypoints: Sequence[Sequence[float]],
+    obstacles: Sequence[Obstacle] | ObstacleMap,
+    clearance_m: float = 0.4,
+    *,
+    preferred_extra_m: float = 0.1,
+    turn_radius_m: float = 0.9,
+    tolerance_m: float = 0.5,
+    spacing_m: float = 0.15,
+    max_steps: int = 200_000,
+) -> PlanResult:
+    """Plan start -> waypoints (in order) -> goal on the map inflated by ``clearance_m``.
+
+    Args:
+        start_xy, goal_xy: world xy (m). ``start_heading_rad`` is the walker's heading (CCW from +x); the
+            route does not depend on it (the reactive layer turns on the spot where needed).
+        waypoints: sequence of world xy (m) visited in order before the goal.
+        obstacles: scenario obstacles or a prebuilt :class:`ObstacleMap` (reuse it to replan cheaply).
+        clearance_m: inflation radius = walker half-width + margin (m). The route first tries
+            ``clearance_m + preferred_extra_m`` (room for the fillets), then ``clearance_m``.
+        turn_radius_m: fillet radius (the walker's comfortable turning radius).
+        tolerance_m: goal (and waypoint) tolerance: a target inside the margin is approached to the nearest
+            point within tolerance that has full clearance.
+        spacing_m: spacing of the returned dense path.
+
+    A start inside the margin (but outside every footprint) is allowed: segments leaving it only need to
+    keep the start's own clearance. Unreachable cases return ``ok=False``, ``status="unreachable"`` and a
+    message naming the reason.
+    """
+    t0 = time.perf_counter()
+    omap = obstacles if isinstance(obstacles, ObstacleMap) else ObstacleMap(obstacles)
+    start = np.asarray(start_xy, dtype=float)
+    targets = [np.asarray(w, dtype=float) for w in waypoints] + [np.asarray(goal_xy, dtype=float)]
+    names = [f"waypoint {i} {_fmt(w)}" for i, w in enumerate(targets[:-1])] + [f"goal {_fmt(targets[-1])}"]
+
+    def fail(msg: str) -> PlanResult:
+        return PlanResult(
+            False, "unreachable", msg, np.zeros((0, 2)), 0.0, plan_time_s=time.perf_counter() - t0
+        )
+
+    i_in = omap.containing(start)
+    if i_in >= 0:
+        return fail(f"start {_fmt(start)} is inside obstacles[{i_in}]")
+    for name, tgt in zip(names, targets, strict=True):
+        i_in = omap.containing(tgt)
+        if i_in >= 0:
+            return fail(f"{name} is inside obstacles[{i_in}]")
+
+    last_err = ""
+    for r in ([clearance_m + preferred_extra_m] if preferred_extra_m > 0 else []) + [clearance_m]:
+        corners = [start]
+        marks: list[int] = []
+        cur = start
+        cur_thr = min(r, float(omap.clearance(start[None], max_r=r + 0.1)[0]))
+        err = ""
+        for name, tgt in zip(names, targets, strict=True):
+            c_t = float(omap.clearance(tgt[None], max_r=r + 0.1)[0])
+            end, thr_t = tgt, r
+            if c_t < r:
+                ap = _approach_point(omap, tgt, r, tolerance_m)
+                if ap is not None:
+                    end = ap
+                else:
+                    thr_t = c_t
+            if cur_thr <= 1e-4 or thr_t <= 1e-4:
+                poly, side = None, ("start" if cur_thr <= 1e-4 else "target")
+            else:
+                poly, side = _shortest(omap, r, cur, end, cur_thr, thr_t, max_steps)
+            if poly is None:
+                if side == "budget":
+                    err = f"{name}: no route found within the search budget"
+                elif side == "start" and len(corners) == 1:
+                    err = f"start {_fmt(start)} is enclosed by obstacles"
+                elif name.startswith("goal"):
+                    err = f"{name} is enclosed by obstacles"
+                else:
+                    err = f"{name} unreachable (enclosed by obstacles)"
+                break
+            corners.extend(list(poly[1:]))
+            marks.append(len(corners) - 1)
+            cur, cur_thr = end, thr_t
+        if err:
+            last_err = err
+            continue
+        C = np.array(corners)
+        keep = np.ones(len(C), dtype=bool)
+        keep[1:] = np.hypot(*(np.diff(C, axis=0).T)) > 1e-6
+        idx_map = np.cumsum(keep) - 1
+        C = C[keep]
+        marks = [int(idx_map[m]) for m in marks]
+        path = smooth_polyline(
+            omap, C, r, turn_radius_m, spacing_m, protect=marks[:-1], protect_cut_m=0.4 * tolerance_m
+        )
+        tidx = []
+        lo = 0
+        for t in targets:
+            dd = np.hypot(path[lo:, 0] - t[0], path[lo:, 1] - t[1])
+            lo = lo + int(np.argmin(dd))
+            tidx.append(lo)
+        tidx[-1] = len(path) - 1
+        length = float(np.hypot(*(np.diff(path, axis=0).T)).sum()) if len(path) > 1 else 0.0
+        return PlanResult(True, "ok", "ok", path, length, C, tidx, r, time.perf_counter() - t0)
+    return fail(last_err)

@@ -1,0 +1,314 @@
+"""Reactive layer: follow the global route the way the paper's character walks (section 6), at 10-30 Hz.
+
+* Target = a lookahead point on the route (finally the goal). Inside the field of view: walk towards it on
+  a gentle curve (yaw rate ~ bearing phi, pure-pursuit curvature, limited). Outside: turn gently towards
+  the side given by sign(phi). Beside or behind (|phi| > ~75 deg, or inside the turning circle): stop and
+  turn on the spot (step turns), then walk.
+* Virtual sensor: for each obstacle near the walker (spatial index only) the bearing phi in the walker
+  frame and the distance r to its surface. An obstacle in the walking corridor closer than a threshold is
+  avoided on the easier side; the side is committed (hysteresis), and a replan is requested.
+* Speed: accelerates/decelerates at most ``accel``; slows before tight curves and for the goal; yaw rate
+  at speed v is at most min(yaw_rate_walk_max, v / turn_radius_m); turning in place commands speed 0.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import ObstacleMap, bearing_range, world_to_walker, wrap_angle
+from .global_plan import PlanResult, plan_route
+
+
+@dataclass(frozen=True)
+class WalkerLimits:
+    """What the gait can follow. Speeds m/s, accelerations m/s^2, yaw rates rad/s, lengths m."""
+
+    v_max: float = 1.3
+    accel: float = 0.5
+    turn_radius_m: float = 1.0  # while walking: yaw rate <= v / turn_radius_m
+    yaw_rate_walk_max: float = 0.8
+    yaw_rate_turn_max: float = 1.2  # turning on the spot (step turns: 180 deg in ~4 steps)
+    half_width_m: float = 0.25
+
+
+@dataclass(frozen=True)
+class NavCommand:
+    """One control command: forward speed (m/s, >= 0), yaw rate (rad/s, + = left), mode, done flag.
+
+    ``mode`` is one of "walk", "turn" (target outside the field of view: gentle turn while walking),
+    "turn_in_place", "avoid", "stop" (no route), "done".
+    """
+
+    speed_mps: float
+    yaw_rate_rps: float
+    mode: str
+    done: bool
+
+
+class Navigator:
+    """Follows a :class:`PlanResult` to the goal, visiting ``waypoints`` in order.
+
+    Per-call cost depends only on the obstacles near the walker (the spatial index of ``omap``) and on a
+    fixed window of the route, never on the total number of obstacles. Replanning (rare: only when the way
+    ahead is blocked or the walker is far off the route) calls :func:`plan_route` on the same map.
+    """
+
+    def __init__(
+        self,
+        plan: PlanResult,
+        goal_xy: Sequence[float],
+        tolerance_m: float,
+        omap: ObstacleMap,
+        limits: WalkerLimits | None = None,
+        *,
+        waypoints: Sequence[Sequence[float]] = (),
+        clearance_m: float = 0.4,
+        fov_deg: float = 30.0,
+        tip_enter_deg: float = 75.0,
+        tip_exit_deg: float = 10.0,
+        sense_radius_m: float = 1.5,
+        avoid_distance_m: float | None = None,
+        off_path_m: float = 1.0,
+        replan_interval_s: float = 1.0,
+    ) -> None:
+        self.lim = limits or WalkerLimits()
+        self.goal = np.asarray(goal_xy, dtype=float)
+        self.tol = float(tolerance_m)
+        self.omap = omap
+        self.waypoints = [np.asarray(w, dtype=float) for w in waypoints]
+        self.next_wp = 0
+        self.clearance = clearance_m
+        self.fov = math.radians(fov_deg)
+        self.tip_enter = math.radians(tip_enter_deg)
+        self.tip_exit = math.radians(tip_exit_deg)
+        self.sense_r = sense_radius_m
+        self.avoid_r = avoid_distance_m if avoid_distance_m is not None else self.lim.half_width_m + 0.2
+        self.off_path = off_path_m
+        self.replan_interval = replan_interval_s
+        self.t_prev: float | None = None
+        self.v_cmd = 0.0
+        self.tip = False
+        self.avoid_side = 0  # +1 pass the obstacle on its left (turn left), -1 right, 0 none
+        self.avoid_obstacle = -1
+        self.avoid_until = -1.0
+        self.last_replan = -1e9
+        self.n_replans = 0
+        self.done = False
+        self._set_plan(plan)
+
+    # -- route bookkeeping ------------------------------------------------------------------------------
+    def _set_plan(self, plan: PlanResult) -> None:
+        self.plan = plan
+        self.path = plan.path if plan.ok and len(plan.path) else np.zeros((0, 2))
+        self.idx = 0
+        n = len(self.path)
+        if n >= 2:
+            seg = np.diff(self.path, axis=0)
+            self.seg_len = np.hypot(seg[:, 0], seg[:, 1])
+            self.s = np.concatenate([[0.0], np.cumsum(self.seg_len)])
+            hd = np.arctan2(seg[:, 1], seg[:, 0])
+            turn = np.abs((np.diff(hd) + math.pi) % (2 * math.pi) - math.pi)
+            ds = 0.5 * (self.seg_len[:-1] + self.seg_len[1:])
+            kappa = np.zeros(n)
+            kappa[1:-1] = turn / np.maximum(ds, 1e-6)
+            self.kappa = kappa
+        else:
+            self.seg_len = np.zeros(0)
+            self.s = np.zeros(max(n, 1))
+            self.kappa = np.zeros(max(n, 1))
+        self.spacing = float(np.median(self.seg_len)) if len(self.seg_len) else 0.15
+
+    def _project(self, p: np.ndarray) -> float:
+        """Advance the route index to the nearest point in a window ahead; returns the cross-track error."""
+        n = len(self.path)
+        lo = max(0, self.idx - 3)
+        hi = min(n, self.idx + int(4.0 / max(self.spacing, 1e-3)) + 2)
+        w = self.path[lo:hi]
+        d = np.hypot(w[:, 0] - p[0], w[:, 1] - p[1])
+        k = int(np.argmin(d))
+        self.idx = max(self.idx, lo + k)
+        return float(d[k])
+
+    def _lookahead_point(self, dist: float) -> tuple[np.ndarray, bool]:
+        s_target = self.s[self.idx] + dist
+        if s_target >= self.s[-1]:
+            return self.path[-1], True
+        j = int(np.searchsorted(self.s, s_target))
+        j = min(max(j, 1), len(self.path) - 1)
+        a, b = self.path[j - 1], self.path[j]
+        f = (s_target - self.s[j - 1]) / max(self.s[j] - self.s[j - 1], 1e-9)
+        return a + f * (b - a), False
+
+    def _curve_speed(self) -> float:
+        """Highest speed from which the walker can still slow for the curves of the next few metres."""
+        lim = self.lim
+        n = len(self.path)
+        hi = min(n, self.idx + int(3.0 / max(self.spacing, 1e-3)) + 1)
+        if hi <= self.idx + 1:
+            return lim.v_max
+        k = self.kappa[self.idx : hi]
+        ahead = self.s[self.idx : hi] - self.s[self.idx]
+        # a curve of curvature k can be walked at v with v * k <= yaw_rate_walk_max (and k <= 1/turn_radius)
+        vc = np.where(k > 1e-6, lim.yaw_rate_walk_max / np.maximum(k, 1e-6), lim.v_max)
+        vc = np.where(k > 1.0 / lim.turn_radius_m, 0.45, np.minimum(vc, lim.v_max))
+        v_ok = np.sqrt(vc**2 + 2.0 * 0.8 * lim.accel * ahead)
+        return float(min(lim.v_max, v_ok.min()))
+
+    def _replan(self, t: float, p: np.ndarray, heading: float) -> bool:
+        if t - self.last_replan < self.replan_interval:
+            return False
+        self.last_replan = t
+        res = plan_route(
+            p, heading, self.goal, self.waypoints[self.next_wp :], self.omap, self.clearance,
+            tolerance_m=self.tol, turn_radius_m=self.lim.turn_radius_m,
+        )  # fmt: skip
+        if res.ok:
+            self.n_replans += 1
+            self._set_plan(res)
+            return True
+        return False
+
+    # -- the virtual sensor -----------------------------------------------------------------------------
+    def sense(self, p: np.ndarray, heading: float):
+        """Obstacles near the walker: ``(ids (k,), phi (k,) rad, r (k,) m to the surface)``."""
+        ids, d, closest = self.omap.distances(p, self.sense_r)
+        if len(ids) == 0:
+            return ids, np.zeros(0), np.zeros(0)
+        phi, _ = bearing_range(closest, p, heading)
+        return ids, np.atleast_1d(phi), d
+
+    def _easier_side(self, oid: int, p: np.ndarray, heading: float, phi_target: float) -> int:
+        poly = self.omap.polys[oid]
+        q = world_to_walker(poly, p, heading)
+        ang = np.arctan2(q[:, 1], q[:, 0])
+        rng = np.maximum(np.hypot(q[:, 0], q[:, 1]), 1e-6)
+        pad = np.arcsin(np.clip((self.lim.half_width_m + 0.15) / rng, 0.0, 1.0))
+        left = float(np.max(ang + pad))
+        right = float(np.min(ang - pad))
+        return 1 if abs(left - phi_target) <= abs(right - phi_target) else -1
+
+    # -- the control step -------------------------------------------------------------------------------
+    def command(self, t: float, x: float, y: float, heading_rad: float, speed_now: float) -> NavCommand:
+        """One control step. ``t`` in s, pose in world metres / rad (CCW from +x), ``speed_now`` in m/s."""
+        lim = self.lim
+        dt = 0.0 if self.t_prev is None else max(0.0, t - self.t_prev)
+        if self.t_prev is None:
+            self.v_cmd = max(0.0, float(speed_now))
+        self.t_prev = t
+        p = np.array([x, y], dtype=float)
+        v_now = max(0.0, float(speed_now))
+
+        while (
+            self.next_wp < len(self.waypoints) and np.hypot(*(self.waypoints[self.next_wp] - p)) <= self.tol
+        ):
+            self.next_wp += 1
+        d_goal = float(np.hypot(*(self.goal - p)))
+        if self.done or (self.next_wp >= len(self.waypoints) and d_goal <= self.tol):
+            self.done = True
+            return self._out(0.0, 0.0, "done", dt, v_now)
+        if len(self.path) < 2:
+            if not self._replan(t, p, heading_rad) or len(self.path) < 2:
+                return self._out(0.0, 0.0, "stop", dt, v_now)
+
+        e = self._project(p)
+        if e > self.off_path:
+            self._replan(t, p, heading_rad)
+            self._project(p)
+
+        look = 0.6 + 0.5 * v_now
+        target, at_end = self._lookahead_point(look)
+        if self.next_wp >= len(self.waypoints):
+            remaining = (
+                self.s[-1]
+                - self.s[self.idx]
+                + float(np.hypot(*(self.path[min(self.idx, len(self.path) - 1)] - p)))
+            )
+        else:
+            remaining = 1e9
+        rel = world_to_walker(target, p, heading_rad)
+        phi = math.atan2(rel[1], rel[0])
+        dist_t = math.hypot(rel[0], rel[1])
+
+        # ---- virtual sensor: obstacle in the walking corridor?
+        ids, phis, rs = self.sense(p, heading_rad)
+        blocking = -1
+        for oid, ph, r in zip(ids.tolist(), phis.tolist(), rs.tolist(), strict=True):
+            lateral = abs(r * math.sin(ph))
+            if r < self.avoid_r and abs(ph) < math.radians(50) and lateral < lim.half_width_m + 0.05:
+                if blocking < 0 or r < rs[list(ids).index(blocking)]:
+                    blocking = oid
+        if blocking >= 0:
+            if self.avoid_obstacle != blocking or self.avoid_side == 0:
+                if self.avoid_side == 0:
+                    self.avoid_side = self._easier_side(blocking, p, heading_rad, phi)
+                self.avoid_obstacle = blocking
+            self.avoid_until = t + 1.0
+            self._replan(t, p, heading_rad)
+        elif t > self.avoid_until:
+            self.avoid_side = 0
+            self.avoid_obstacle = -1
+
+        # ---- turning on the spot (targets beside / behind)
+        R = lim.turn_radius_m
+        inside_circle = rel[0] ** 2 + (abs(rel[1]) - R) ** 2 < R**2 and dist_t > 0.05
+        if not self.tip and (abs(phi) > self.tip_enter or (inside_circle and abs(phi) > self.fov)):
+            self.tip = True
+        if self.tip and abs(phi) < self.tip_exit:
+            self.tip = False
+        if self.tip:
+            if self.v_cmd > 0.0 or v_now > 0.05:  # first slow down (at the acceleration limit), turning
+                w = math.copysign(min(lim.yaw_rate_walk_max, v_now / R), phi)
+                return self._out(0.0, w, "turn", dt, v_now)
+            else:
+                w = math.copysign(min(lim.yaw_rate_turn_max, 2.5 * abs(phi)), phi)
+            return self._out(0.0, w, "turn_in_place", dt, v_now)
+
+        # ---- speed
+        v_des = lim.v_max
+        v_des = min(v_des, self._curve_speed())
+        if remaining < 1e8:
+            stop_d = max(0.0, remaining - 0.45 * self.tol)
+            v_des = min(v_des, math.sqrt(2.0 * 0.7 * lim.accel * stop_d) + 0.1)
+        mode = "walk"
+        if abs(phi) > self.fov:
+            mode = "turn"
+            v_des = min(v_des, max(0.35, lim.v_max * math.cos(abs(phi))))
+        if self.avoid_side != 0:
+            mode = "avoid"
+            v_des = min(v_des, 0.5)
+
+        # ---- yaw rate
+        w_lim = min(lim.yaw_rate_walk_max, v_now / R)
+        if mode == "avoid":
+            w = self.avoid_side * w_lim
+        elif mode == "turn":
+            w = math.copysign(w_lim, phi)
+        else:
+            kappa = 2.0 * math.sin(phi) / max(dist_t, 0.3)
+            w = max(-w_lim, min(w_lim, max(v_now, 0.1) * kappa))
+        return self._out(v_des, w, mode, dt, v_now)
+
+    def _out(self, v_des: float, w: float, mode: str, dt: float, v_now: float) -> NavCommand:
+        lim = self.lim
+        v_des = min(max(v_des, 0.0), lim.v_max)
+        dv = lim.accel * dt
+        base = self.v_cmd
+        v = min(max(v_des, base - dv), base + dv) if dt > 0 else min(v_des, max(base, v_now))
+        if mode in ("turn_in_place", "done", "stop"):
+            v = 0.0
+        self.v_cmd = v
+        if mode != "turn_in_place":
+            w = max(
+                -min(lim.yaw_rate_walk_max, v_now / lim.turn_radius_m),
+                min(min(lim.yaw_rate_walk_max, v_now / lim.turn_radius_m), w),
+            )
+        return NavCommand(float(v), float(w), mode, mode == "done")
+
+
+def heading_error(a: float, b: float) -> float:
+    """Signed smallest difference a - b of two headings (rad)."""
+    return wrap_angle(a - b)

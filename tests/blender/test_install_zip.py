@@ -1,0 +1,87 @@
+"""The built extension zip installs into Blender like *Install from Disk*, works, and uninstalls cleanly.
+
+Needs the zip for this machine's platform in ``dist/`` (``uv run --group build python
+scripts/build_extension.py``; ``.ci/run`` builds it first) and ``bpy``. The work happens in a child process
+(``install_zip_child.py``) because Blender's user directories must be chosen before ``bpy`` is imported, the
+extension must not collide with the add-on other tests register from the source tree, and mujoco must come
+from the zip's bundled wheels rather than from this environment.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import platform
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+CHILD = Path(__file__).with_name("install_zip_child.py")
+RESULT_MARKER = "WALKER_INSTALL_RESULT "
+TIMEOUT_S = 600
+
+
+def _platform() -> str | None:
+    machine = platform.machine().lower()
+    arch = {"x86_64": "x64", "amd64": "x64", "arm64": "arm64", "aarch64": "arm64"}.get(machine)
+    system = {"linux": "linux", "darwin": "macos", "win32": "windows"}.get(sys.platform)
+    return f"{system}-{arch}" if system and arch else None
+
+
+def _built_zip() -> Path:
+    manifest = tomllib.loads((ROOT / "blender_manifest.toml").read_text(encoding="utf-8"))
+    plat = _platform()
+    if plat not in manifest["platforms"]:
+        pytest.skip(f"the extension is not built for this platform ({plat})")
+    assert plat is not None
+    zip_path = ROOT / "dist" / f"{manifest['id']}-{manifest['version']}-{plat.replace('-', '_')}.zip"
+    if not zip_path.is_file():
+        build = "uv run --group build python scripts/build_extension.py"
+        pytest.skip(f"{zip_path.relative_to(ROOT)} not built; run `{build}`")
+    return zip_path
+
+
+@pytest.mark.blender
+@pytest.mark.slow
+def test_install_zip_enable_flow_disable_remove(tmp_path: Path) -> None:
+    if importlib.util.find_spec("bpy") is None:
+        pytest.skip("bpy is not installed in this environment")
+    zip_path = _built_zip()
+
+    user = tmp_path / "blender_user"
+    out = tmp_path / "out"
+    user.mkdir()
+    out.mkdir()
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("BLENDER_", "PYTHON"))}
+    env.update(
+        BLENDER_USER_RESOURCES=str(user),
+        BLENDER_USER_CONFIG=str(user / "config"),
+        BLENDER_USER_SCRIPTS=str(user / "scripts"),
+        BLENDER_USER_DATAFILES=str(user / "datafiles"),
+        BLENDER_USER_EXTENSIONS=str(user / "extensions"),
+        PYTHONNOUSERSITE="1",
+        WALKER_TEST_SCRATCH=str(tmp_path),
+    )
+    # cwd outside the repository: the repository's walker_addon must not be importable by accident.
+    proc = subprocess.run(
+        [sys.executable, str(CHILD), str(zip_path), str(out)],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT_S,
+    )
+    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith(RESULT_MARKER)]
+    out_tail, err_tail = proc.stdout[-6000:], proc.stderr[-6000:]
+    context = f"exit {proc.returncode}\n--- stdout ---\n{out_tail}\n--- stderr ---\n{err_tail}"
+    assert lines, f"the child printed no result\n{context}"
+    report = json.loads(lines[-1].removeprefix(RESULT_MARKER))
+    assert report["ok"], f"{report.get('error')}\n{report.get('traceback', '')}\n{context}"
+    assert report["steps"][-1] == "removed", context
+    assert set(report["exported"]) == {"FBX", "GLB", "BVH"}
+    assert proc.returncode == 0, context

@@ -94,7 +94,7 @@ def joint_kind(name: str) -> str:
 
 def _axis(name: str) -> tuple[float, float, float]:
     kind = joint_kind(name)
-    right = "_r" in name
+    right = "r" in name.split("_")[1:]
     m = -1.0 if right else 1.0
     table = {
         "hip_yaw": (0, 0, m),

@@ -1,0 +1,91 @@
+"""Gait: human timing, step length and cadence, the 13 key foot positions per cycle, and the phase clock.
+
+Timing (Chen & Li 2003; Perry): stance about 60 % of the gait cycle, swing about 40 %, double support
+about 10 % at each end (so each *step*, half a cycle, is 20 % double support then 80 % single support).
+Step length grows with speed and leg length like a human's (Schwartz 2008: 0.76 leg lengths at the
+self-selected Froude number 0.18), scaled by the dimensionless speed to the power 1/2; cadence follows.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+G = 9.81
+N_KEYS = 13  # representative foot positions per gait cycle (the paper's 13)
+STANCE_FRACTION = 0.6
+DOUBLE_SUPPORT_FRACTION = 0.1  # of the cycle, at each end of stance
+FROUDE_PREFERRED = 0.18
+STEP_LEN_PREFERRED = 0.76  # leg lengths, at the preferred Froude number
+MIN_STEP_TIME_S = 0.45
+MAX_STEP_TIME_S = 0.75
+
+
+@dataclass(frozen=True)
+class StepPlan:
+    step_length_m: float  # heel-to-heel distance between successive feet, along the walk
+    step_time_s: float  # half a gait cycle
+    double_support_s: float  # at the start of each step
+
+    @property
+    def cadence_spm(self) -> float:
+        return 60.0 / self.step_time_s
+
+
+def step_plan(speed_mps: float, leg_length_m: float, length_scale: float = 1.0) -> StepPlan:
+    """Human step length and timing for a walking speed (0 = stepping in place)."""
+    v = max(0.0, speed_mps)
+    v_hat = v / math.sqrt(G * leg_length_m)
+    v_pref = math.sqrt(FROUDE_PREFERRED)
+    s = STEP_LEN_PREFERRED * leg_length_m * math.sqrt(max(v_hat, 1e-9) / v_pref) * length_scale
+    if v > 1e-6:
+        t = min(MAX_STEP_TIME_S, max(MIN_STEP_TIME_S, s / v))
+    else:
+        t = 0.55 * math.sqrt(leg_length_m / 0.93)
+    s = v * t
+    # double support shrinks a little as speed rises (Perry): 12 % of the cycle slow, 8 % fast
+    ds_frac = min(0.12, max(0.08, 0.1 - 0.04 * (v_hat - v_pref)))
+    return StepPlan(step_length_m=s, step_time_s=t, double_support_s=2.0 * t * ds_frac)
+
+
+def min_jerk(u: float) -> float:
+    u = min(1.0, max(0.0, u))
+    return u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
+
+
+def swing_keys(lift_xy, land_xy, lift_z: float, land_z: float, clearance: float):
+    """The swing part of the 13 key positions: 5 of them (lift-off, rise, top, descent, touch-down) at
+    swing fractions 0, 1/4, 1/2, 3/4, 1. The other 8 keys of the cycle are the planted stance foot.
+    Returns a list of (u, x, y, z)."""
+    out = []
+    for k, h in ((0, 0.0), (1, 0.75), (2, 1.0), (3, 0.6), (4, 0.0)):
+        u = k / 4.0
+        s = min_jerk(u)
+        x = lift_xy[0] + (land_xy[0] - lift_xy[0]) * s
+        y = lift_xy[1] + (land_xy[1] - lift_xy[1]) * s
+        z = lift_z + (land_z - lift_z) * s + clearance * h
+        out.append((u, x, y, z))
+    return out
+
+
+def _catmull(p0: float, p1: float, p2: float, p3: float, t: float) -> float:
+    t2 = t * t
+    return 0.5 * (2 * p1 + (-p0 + p2) * t + (2 * p0 - 5 * p1 + 4 * p2 - p3) * t2 + (-p0 + 3 * p1 - 3 * p2 + p3) * t2 * t)
+
+
+def interpolate_keys(keys, u: float) -> tuple[float, float, float]:
+    """Smooth (Catmull-Rom) interpolation through the swing keys at swing fraction ``u`` in [0, 1];
+    the end keys are repeated, so the foot leaves and lands with zero vertical speed."""
+    u = min(1.0, max(0.0, u))
+    n = len(keys) - 1
+    i = min(n - 1, int(u * n))
+    t = u * n - i
+    idx = (max(0, i - 1), i, i + 1, min(n, i + 2))
+    pts = [keys[j] for j in idx]
+    xs = _catmull(pts[0][1], pts[1][1], pts[2][1], pts[3][1], t)
+    ys = _catmull(pts[0][2], pts[1][2], pts[2][2], pts[3][2], t)
+    # vertical: sine-shaped lift gives zero vertical velocity at both ends
+    z0, z1 = keys[0][3], keys[-1][3]
+    zc = (max(k[3] for k in keys) - 0.5 * (z0 + z1)) if len(keys) > 2 else 0.0
+    zs = z0 + (z1 - z0) * min_jerk(u) + zc * math.sin(math.pi * u) ** 1.5
+    return xs, ys, zs

@@ -1,0 +1,138 @@
+"""The paper's analytic leg IK (SPEC.md, "Walking") and arm forward kinematics.
+
+The leg is hip yaw (z) -> hip roll (x) -> hip pitch (y) -> knee pitch (y) -> ankle pitch (y) -> ankle
+roll (x), with the three hip axes meeting at the hip joint centre and the two ankle axes at the ankle
+joint centre. For that chain the paper's closed form (its theta1..theta6) generalises to any foot
+orientation (Kajita et al., "Introduction to Humanoid Robotics", 2.5): the knee from the triangle
+hip-knee-ankle (the paper's beta), ankle pitch and roll from the hip seen from the foot (its alpha, phi),
+and the hip's three angles from what remains of the foot's rotation (its theta1, theta2, theta5). With the
+foot's rotation flat and pointing along ``a`` this is exactly the paper's construction: the ankle reaches
+P3, the foot points along ``a`` and the sole is parallel to the ground.
+
+Angles returned are in the model's qpos convention (see :mod:`walker_addon.core.character`). The solver
+never raises on an unreachable target: it returns the nearest pose with ``reachable=False``.
+
+Everything is plain ``math`` on 3-tuples: this runs twice per control tick, where numpy's per-call
+overhead would dominate.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+Vec3 = tuple[float, float, float]
+Mat3 = tuple[Vec3, Vec3, Vec3]  # row-major
+
+# internal (Kajita) angle -> qpos sign, per side, in LEG_JOINTS order: yaw, roll, pitch, knee, ankle p, r
+_SIGN = {"l": (1.0, 1.0, -1.0, 1.0, -1.0, 1.0), "r": (-1.0, -1.0, -1.0, 1.0, -1.0, -1.0)}
+
+
+def rot_x(a: float) -> Mat3:
+    c, s = math.cos(a), math.sin(a)
+    return ((1.0, 0.0, 0.0), (0.0, c, -s), (0.0, s, c))
+
+
+def rot_y(a: float) -> Mat3:
+    c, s = math.cos(a), math.sin(a)
+    return ((c, 0.0, s), (0.0, 1.0, 0.0), (-s, 0.0, c))
+
+
+def rot_z(a: float) -> Mat3:
+    c, s = math.cos(a), math.sin(a)
+    return ((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0))
+
+
+def matmul(a: Mat3, b: Mat3) -> Mat3:
+    return tuple(  # type: ignore[return-value]
+        tuple(a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] for j in range(3)) for i in range(3)
+    )
+
+
+def transpose(a: Mat3) -> Mat3:
+    return ((a[0][0], a[1][0], a[2][0]), (a[0][1], a[1][1], a[2][1]), (a[0][2], a[1][2], a[2][2]))
+
+
+def matvec(a: Mat3, v: Vec3) -> Vec3:
+    return (
+        a[0][0] * v[0] + a[0][1] * v[1] + a[0][2] * v[2],
+        a[1][0] * v[0] + a[1][1] * v[1] + a[1][2] * v[2],
+        a[2][0] * v[0] + a[2][1] * v[1] + a[2][2] * v[2],
+    )
+
+
+@dataclass(frozen=True)
+class LegIKResult:
+    """``angles``: (6,) radians in qpos convention, order hip yaw, hip roll, hip pitch, knee, ankle pitch,
+    ankle roll. ``reachable``: the ankle target was within the leg's reach (otherwise the leg points at it,
+    as far as it goes). ``reach_error_m``: how far the returned pose's ankle is from the target."""
+
+    angles: tuple[float, float, float, float, float, float]
+    reachable: bool
+    reach_error_m: float
+
+
+def leg_ik(ankle: Vec3, foot_rot: Mat3, thigh: float, shank: float, side: str) -> LegIKResult:
+    """Joint angles that put the ankle joint centre at ``ankle`` (metres, in the hip frame: origin at the
+    hip joint centre, axes of the pelvis; z up, x forward) with the foot rotated by ``foot_rot`` (3x3,
+    foot frame -> hip frame; identity = sole parallel to the pelvis's xy plane, toes along +x)."""
+    if side not in _SIGN:
+        raise ValueError(f"side must be 'l' or 'r', got {side!r}")
+    A, B = thigh, shank
+    # the hip seen from the ankle, in the foot's frame
+    rt = transpose(foot_rot)
+    r = matvec(rt, (-ankle[0], -ankle[1], -ankle[2]))
+    C = math.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
+    reachable = abs(A - B) <= C <= A + B
+    Cc = min(max(C, abs(A - B) + 1e-12), A + B)
+    c_knee = (Cc * Cc - A * A - B * B) / (2.0 * A * B)
+    q_knee = math.acos(min(1.0, max(-1.0, c_knee)))
+    alpha = math.asin(min(1.0, max(-1.0, A * math.sin(math.pi - q_knee) / Cc)))
+    q_ap = -math.atan2(r[0], math.copysign(math.sqrt(r[1] * r[1] + r[2] * r[2]), r[2])) - alpha
+    q_ar = math.atan2(r[1], r[2])
+    if q_ar > math.pi / 2:
+        q_ar -= math.pi
+    elif q_ar < -math.pi / 2:
+        q_ar += math.pi
+    R = matmul(matmul(foot_rot, rot_x(-q_ar)), rot_y(-q_knee - q_ap))
+    q_yaw = math.atan2(-R[0][1], R[1][1])
+    q_roll = math.atan2(R[2][1], -R[0][1] * math.sin(q_yaw) + R[1][1] * math.cos(q_yaw))
+    q_hp = math.atan2(-R[2][0], R[2][2])
+    sg = _SIGN[side]
+    internal = (q_yaw, q_roll, q_hp, q_knee, q_ap, q_ar)
+    angles = tuple(s * q for s, q in zip(sg, internal, strict=True))
+    err = 0.0 if reachable else abs(C - Cc)
+    return LegIKResult(angles, reachable, err)  # type: ignore[arg-type]
+
+
+def leg_fk(angles, thigh: float, shank: float, side: str) -> tuple[Vec3, Mat3]:
+    """Ankle position and foot rotation in the hip frame for qpos-convention leg ``angles`` (6,)."""
+    sg = _SIGN[side]
+    q = [s * a for s, a in zip(sg, angles, strict=True)]
+    r_hip = matmul(matmul(rot_z(q[0]), rot_x(q[1])), rot_y(q[2]))
+    knee = matvec(r_hip, (0.0, 0.0, -thigh))
+    r_knee = matmul(r_hip, rot_y(q[3]))
+    s = matvec(r_knee, (0.0, 0.0, -shank))
+    ankle = (knee[0] + s[0], knee[1] + s[1], knee[2] + s[2])
+    foot = matmul(matmul(r_knee, rot_y(q[4])), rot_x(q[5]))
+    return ankle, foot
+
+
+def leg_ik_paper(p3: Vec3, a: tuple[float, float], thigh: float, shank: float, side: str) -> LegIKResult:
+    """The paper's form: ankle target ``p3`` in the hip frame and a horizontal direction ``a`` the foot
+    should point along; the sole is kept parallel to the ground (the hip frame's xy plane)."""
+    yaw = math.atan2(a[1], a[0])
+    return leg_ik(p3, rot_z(yaw), thigh, shank, side)
+
+
+def arm_fk(shoulder_pitch: float, shoulder_roll: float, elbow: float, upper: float, fore: float, side: str):
+    """Elbow and wrist positions (shoulder frame, metres) for the arm's joint angles (qpos convention).
+    The arms are driven by forward kinematics: the gait sets these angles directly."""
+    m = 1.0 if side == "l" else -1.0
+    r_sh = matmul(rot_y(-shoulder_pitch), rot_x(m * shoulder_roll))
+    e = matvec(r_sh, (0.0, 0.0, -upper))
+    r_el = matmul(r_sh, rot_y(-elbow))
+    w = matvec(r_el, (0.0, 0.0, -fore))
+    return np.array(e), np.array([e[0] + w[0], e[1] + w[1], e[2] + w[2]])

@@ -1,0 +1,343 @@
+"""The simulation loop: planner -> gait -> IK -> balance -> servo targets -> mj_step, per control tick.
+
+:class:`Simulation` can be advanced one output frame at a time (Blender's modal operator does that) or run
+to the end (:func:`simulate`). A simulation is a value: the same scenario gives the same result.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from .. import __version__
+from .anthropometry import body_dimensions
+from .character import BODIES, HINGES, build_model, servo_gains, standing_qpos
+from .controller import Command, Measured, WalkController, wrap
+from .navigation import make_navigator
+from .result import Result, model_to_bytes
+from .scenario import Scenario
+
+CONTROL_DECIMATION = 4  # physics steps per control tick (2 ms steps -> 125 Hz control)
+FALL_HEIGHT_FRACTION = 0.55  # torso below this share of its standing height = fallen
+
+
+@dataclass
+class _Push:
+    body_id: int
+    first: int
+    last: int
+    force: tuple[float, float, float]
+    torque: tuple[float, float, float]
+
+
+class Simulation:
+    def __init__(self, scenario: Scenario) -> None:
+        self.scenario = scenario
+        w = scenario.walker
+        self.body = body_dimensions(w.height_m, w.mass_kg, w.sex)
+        self.model = build_model(w, scenario.obstacles)
+        self.data = mujoco.MjData(self.model)
+        m, d = self.model, self.data
+        self.dt = float(m.opt.timestep)
+        heading = math.radians(scenario.start.heading_deg)
+        d.qpos[:] = standing_qpos(m, self.body, scenario.start.position, heading)
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
+        self.qpos0 = d.qpos.copy()
+        self.qvel0 = d.qvel.copy()
+
+        self.ids = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n) for n in BODIES}
+        self.torso_id = self.ids["torso"]
+        self.foot_ids = {"l": self.ids["foot_l"], "r": self.ids["foot_r"]}
+        self.sole_gids = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"sole_{s}") for s in "lr"}
+        self.floor_gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        ob_g = [i for i in range(m.ngeom) if (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, i) or "").startswith("obstacle_")]
+        self.obstacle_gids = np.array(ob_g, dtype=np.int64)
+        self.body_geom_mask = np.zeros(m.ngeom, dtype=bool)
+        self.body_geom_mask[np.nonzero(m.geom_bodyid > 0)[0]] = True
+        self.act_qadr = np.array([m.jnt_qposadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
+        self.act_index = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i): i for i in range(m.nu)}
+        self.ctrl_order = [self.act_index[n] for n in HINGES]
+
+        self.standing_height = float(d.xpos[self.torso_id, 2])
+        ankle_xy = {s: (float(d.xpos[self.foot_ids[s], 0]), float(d.xpos[self.foot_ids[s], 1])) for s in "lr"}
+        g = servo_gains(self.body)["ankle"]
+        self.controller = WalkController(self.body, w, heading, ankle_xy, g.kp, g.kv)
+        self.ankle_joints = [f"ankle_{s}_{a}" for s in "lr" for a in ("pitch", "roll")]
+        self.ankle_adr = {n: (int(m.jnt_qposadr[m.joint(n).id]), int(m.jnt_dofadr[m.joint(n).id])) for n in self.ankle_joints}
+        self.navigator = make_navigator(scenario, self.body)
+        self.plan = self.navigator.plan_xy
+
+        self.max_steps = int(round(scenario.max_time_s / self.dt))
+        self.fps = scenario.fps
+        n_frames = int(math.floor(scenario.max_time_s * self.fps + 1e-9)) + 1
+        self.frame_steps = np.array([int(round(i / self.fps / self.dt)) for i in range(n_frames)], dtype=np.int64)
+        self.pushes = self._compile_pushes()
+
+        self.step = 0
+        self.frame = 0
+        self.ctrl_log = np.zeros((self.max_steps, m.nu))
+        self.frames_qpos = [d.qpos.copy()]
+        self.frames_qvel = [d.qvel.copy()]
+        self.frames_contact = [self._foot_contacts()]
+        self.frame_index = 0
+        self.status: str | None = None
+        self.message = ""
+        self.fall_time: float | None = None
+        self.reach_time: float | None = None
+        self.collided = False
+        self.min_clearance = math.inf
+        self.wall_time = 0.0
+        self.done = False
+        self._last_com = d.subtree_com[self.torso_id].copy()
+        self._com_vel = np.zeros(3)
+        self._foot_slide: list[float] = []
+        if self.navigator.unreachable:
+            self._finish("unreachable", self.navigator.message)
+
+    # ------------------------------------------------------------------------------------------------
+    def _compile_pushes(self) -> list[_Push]:
+        out = []
+        k = CONTROL_DECIMATION
+        for p in self.scenario.pushes:
+            first = int(round(p.time_s / self.dt / k)) * k
+            n = max(k, int(round(p.duration_s / self.dt / k)) * k)
+            out.append(_Push(self.ids[p.body], first, first + n - 1, tuple(p.force_n), tuple(p.torque_nm)))
+        return out
+
+    def _foot_contacts(self) -> np.ndarray:
+        d = self.data
+        n = d.ncon
+        if n == 0:
+            return np.zeros(2, dtype=bool)
+        g = d.contact.geom[:n]
+        return np.array([np.any(g == self.sole_gids["l"]), np.any(g == self.sole_gids["r"])])
+
+    def _check_contacts(self) -> bool:
+        """True if a body part other than the soles touches the floor (a fall); notes obstacle contact."""
+        d = self.data
+        n = d.ncon
+        if n == 0:
+            return False
+        g = d.contact.geom[:n]
+        g1, g2 = g[:, 0], g[:, 1]
+        other = np.where(g1 == self.floor_gid, g2, np.where(g2 == self.floor_gid, g1, -1))
+        fell = bool(np.any((other >= 0) & (other != self.sole_gids["l"]) & (other != self.sole_gids["r"])))
+        if self.obstacle_gids.size and not self.collided:
+            if np.any(np.isin(g1, self.obstacle_gids) | np.isin(g2, self.obstacle_gids)):
+                self.collided = True
+        return fell
+
+    def _measure(self) -> Measured:
+        m, d = self.model, self.data
+        tid = self.torso_id
+        xp = d.xpos
+        R = d.xmat[tid]
+        com = d.subtree_com[tid]
+        tick = CONTROL_DECIMATION * self.dt
+        vel = (com - self._last_com) / tick
+        self._last_com = com.copy()
+        self._com_vel = 0.5 * self._com_vel + 0.5 * vel if self.step > 0 else vel * 0.0
+        cv = self._com_vel
+        contact = self._foot_contacts()
+        ankle = {s: (float(xp[self.foot_ids[s], 0]), float(xp[self.foot_ids[s], 1]), float(xp[self.foot_ids[s], 2])) for s in "lr"}
+        fyaw = {}
+        for s in "lr":
+            fm = d.xmat[self.foot_ids[s]]
+            fyaw[s] = math.atan2(fm[3], fm[0])
+        return Measured(
+            t=self.step * self.dt,
+            pelvis_pos=(float(xp[tid, 0]), float(xp[tid, 1]), float(xp[tid, 2])),
+            pelvis_rot=((R[0], R[1], R[2]), (R[3], R[4], R[5]), (R[6], R[7], R[8])),
+            com=(float(com[0]), float(com[1]), float(com[2])),
+            com_vel=(float(cv[0]), float(cv[1]), float(cv[2])),
+            ankle_pos=ankle,
+            foot_yaw=fyaw,
+            contact={"l": bool(contact[0]), "r": bool(contact[1])},
+            joint_q={n: float(d.qpos[a]) for n, (a, _) in self.ankle_adr.items()},
+            joint_qd={n: float(d.qvel[v]) for n, (_, v) in self.ankle_adr.items()},
+        )
+
+    # ------------------------------------------------------------------------------------------------
+    @property
+    def progress(self) -> float:
+        if self.done:
+            return 1.0
+        return min(1.0, self.step / max(1, self.max_steps))
+
+    def _tick(self) -> None:
+        m, d = self.model, self.data
+        k = min(CONTROL_DECIMATION, self.max_steps - self.step)
+        meas = self._measure()
+        heading = math.atan2(meas.pelvis_rot[1][0], meas.pelvis_rot[0][0])
+        nav = self.navigator.command(meas.t, meas.com[0], meas.com[1], heading, self.controller.speed)
+        if nav.done and self.reach_time is None:
+            self.reach_time = meas.t
+        cmd = Command(
+            speed_mps=nav.speed_mps,
+            yaw_rate_rps=nav.yaw_rate_rps,
+            stop=nav.done or nav.speed_mps <= 0.0 and abs(nav.yaw_rate_rps) < 1e-3,
+        )
+        q = self.controller.update(meas, cmd, CONTROL_DECIMATION * self.dt)
+        ctrl = d.ctrl
+        for name, i in self.act_index.items():
+            ctrl[i] = q[name]
+        np.clip(ctrl, m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1], out=ctrl)
+        d.xfrc_applied[:] = 0.0
+        for p in self.pushes:
+            if p.first <= self.step <= p.last:
+                d.xfrc_applied[p.body_id, :3] += p.force
+                d.xfrc_applied[p.body_id, 3:] += p.torque
+        self.ctrl_log[self.step : self.step + k] = ctrl
+        # never step past a frame boundary within a tick: frames are recorded exactly
+        nxt = self.frame_steps[self.frame_index + 1] if self.frame_index + 1 < len(self.frame_steps) else None
+        if nxt is not None and self.step < nxt < self.step + k:
+            k1 = int(nxt - self.step)
+            mujoco.mj_step(m, d, nstep=k1)
+            self.step += k1
+            self._record_frames()
+            k -= k1
+        if k > 0:
+            mujoco.mj_step(m, d, nstep=k)
+            self.step += k
+            self._record_frames()
+
+    def _record_frames(self) -> None:
+        d = self.data
+        while self.frame_index + 1 < len(self.frame_steps) and self.frame_steps[self.frame_index + 1] == self.step:
+            self.frame_index += 1
+            self.frames_qpos.append(d.qpos.copy())
+            self.frames_qvel.append(d.qvel.copy())
+            self.frames_contact.append(self._foot_contacts())
+
+    def _check_outcome(self) -> None:
+        d = self.data
+        z = float(d.qpos[2])
+        if z < FALL_HEIGHT_FRACTION * self.standing_height or self._check_contacts():
+            self.fall_time = self.step * self.dt
+            self._finish("fell", f"fell at t = {self.fall_time:.2f} s")
+            return
+        if self.reach_time is not None and self.controller.tel.phase == "stand" and self.step * self.dt > self.reach_time + 0.5:
+            self._finish("reached", f"reached the goal at t = {self.reach_time:.2f} s and stopped")
+            return
+        if self.step >= self.max_steps:
+            if self.scenario.goal is None:
+                self._finish("timeout", f"walked for {self.scenario.max_time_s:g} s (no goal given)")
+            elif self.reach_time is not None:
+                self._finish("reached", f"reached the goal at t = {self.reach_time:.2f} s")
+            else:
+                self._finish("timeout", f"did not reach the goal within {self.scenario.max_time_s:g} s")
+
+    def _finish(self, status: str, message: str) -> None:
+        self.status = status
+        self.message = message
+        self.done = True
+
+    def step_frame(self) -> bool:
+        """Advance the simulation by one output frame; returns True when it has finished."""
+        if self.done:
+            return True
+        t0 = time.perf_counter()
+        target = self.frame_index + 1
+        while not self.done and self.frame_index < target and self.step < self.max_steps:
+            self._tick()
+            self._check_outcome()
+        if self.step >= self.max_steps and not self.done:
+            self._check_outcome()
+        self.wall_time += time.perf_counter() - t0
+        return self.done
+
+    def run(self, progress: Callable[[float], None] | None = None, should_cancel: Callable[[], bool] | None = None) -> Result | None:
+        last = -1.0
+        while not self.step_frame():
+            if should_cancel is not None and should_cancel():
+                return None
+            if progress is not None and self.progress - last >= 0.005:
+                last = self.progress
+                progress(last)
+        if progress is not None:
+            progress(1.0)
+        return self.result()
+
+    def body_xpos_xquat(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.data.xpos.copy(), self.data.xquat.copy()
+
+    # ------------------------------------------------------------------------------------------------
+    def result(self) -> Result:
+        from .metrics import summarize
+
+        m = self.model
+        n = self.frame_index + 1
+        qpos = np.array(self.frames_qpos[:n])
+        qvel = np.array(self.frames_qvel[:n])
+        # body poses and centre of mass per frame, from the recorded states (exact, not one step stale)
+        kd = mujoco.MjData(m)
+        xpos = np.zeros((n, m.nbody, 3))
+        xquat = np.zeros((n, m.nbody, 4))
+        com = np.zeros((n, 3))
+        for i in range(n):
+            kd.qpos[:] = qpos[i]
+            mujoco.mj_kinematics(m, kd)
+            mujoco.mj_comPos(m, kd)
+            xpos[i] = kd.xpos
+            xquat[i] = kd.xquat
+            com[i] = kd.subtree_com[self.torso_id]
+        feet = xpos[:, [self.foot_ids["l"], self.foot_ids["r"]], :]
+        pushes = np.array(
+            [[p.body_id, p.first, p.last, *p.force, *p.torque] for p in self.pushes if p.first < self.step],
+            dtype=float,
+        ).reshape(-1, 9)
+        for row in pushes:
+            row[2] = min(row[2], self.step - 1)
+        sc = self.scenario
+        meta = {
+            "scenario": sc.to_dict(),
+            "product_version": __version__,
+            "mujoco_version": mujoco.__version__,
+            "timestep": self.dt,
+            "control_rate_hz": 1.0 / (CONTROL_DECIMATION * self.dt),
+            "fps": sc.fps,
+            "joint_names": [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, i) for i in range(m.njnt)],
+            "actuator_names": [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu)],
+            "body_names": [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, i) or "world" for i in range(m.nbody)],
+        }
+        frame_step = self.frame_steps[:n].copy()
+        res = Result(
+            model_mjb=model_to_bytes(m),
+            qpos0=self.qpos0.copy(),
+            qvel0=self.qvel0.copy(),
+            ctrl=self.ctrl_log[: self.step].copy(),
+            pushes=pushes,
+            frame_time=frame_step * self.dt,
+            frame_step=frame_step,
+            qpos=qpos,
+            qvel=qvel,
+            body_xpos=xpos,
+            body_xquat=xquat,
+            foot_contact=np.array(self.frames_contact[:n], dtype=bool),
+            foot_pos=feet,
+            com=com,
+            plan=np.asarray(self.plan, dtype=float).reshape(-1, 2),
+            meta=meta,
+        )
+        res.summary = summarize(self, res)
+        json.dumps(res.summary)  # must be plain JSON
+        return res
+
+
+def simulate(
+    scenario: Scenario,
+    progress: Callable[[float], None] | None = None,
+    should_cancel: Callable[[], bool] | None = None,
+) -> Result | None:
+    """Run a scenario to its outcome. Returns None only if ``should_cancel`` asked to stop."""
+    return Simulation(scenario).run(progress, should_cancel)
+
+
+__all__ = ["Simulation", "simulate", "wrap", "CONTROL_DECIMATION"]

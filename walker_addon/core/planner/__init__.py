@@ -17,7 +17,7 @@ from .geometry import (
     wrap_angle,
 )
 from .global_plan import PlanResult, plan_route, smooth_polyline
-from .reactive import Navigator, NavCommand, WalkerLimits
+from .reactive import NavCommand, Navigator, WalkerLimits
 
 __all__ = [
     "NavCommand",

@@ -307,19 +307,17 @@ class ObstacleMap:
         return i0, j0, i1, j1
 
     def _bucket(self, boxes: np.ndarray):
+        """CSR lists: for each grid cell, the indices of the boxes ``(k, 4)`` overlapping it."""
         i0, j0, i1, j1 = self._cell_range(boxes[:, 0], boxes[:, 1], boxes[:, 2], boxes[:, 3])
-        cells, items = [], []
-        for k in range(len(boxes)):
-            ii, jj = np.meshgrid(np.arange(i0[k], i1[k] + 1), np.arange(j0[k], j1[k] + 1), indexing="ij")
-            c = (ii * self.ny + jj).ravel()
-            cells.append(c)
-            items.append(np.full(len(c), k))
-        cells_a = np.concatenate(cells)
-        items_a = np.concatenate(items)
-        order = np.argsort(cells_a, kind="stable")
-        counts = np.bincount(cells_a, minlength=self.nx * self.ny)
+        wi, wj = i1 - i0 + 1, j1 - j0 + 1
+        cnt = wi * wj
+        item = np.repeat(np.arange(len(boxes)), cnt)
+        loc = np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+        cells = (i0[item] + loc // wj[item]) * self.ny + (j0[item] + loc % wj[item])
+        order = np.argsort(cells, kind="stable")
+        counts = np.bincount(cells, minlength=self.nx * self.ny)
         start = np.concatenate([[0], np.cumsum(counts)])
-        return start, items_a[order]
+        return start, item[order]
 
     def _gather(self, cells: np.ndarray, start: np.ndarray, items: np.ndarray) -> np.ndarray:
         s = start[cells]

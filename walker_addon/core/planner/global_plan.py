@@ -64,7 +64,9 @@ def _graph(omap: ObstacleMap, r: float) -> _Graph:
         verts = np.concatenate(omap.polys)
         starts = np.concatenate([[0], np.cumsum([len(p) for p in omap.polys])])
         Pa, din, dout, Na, _ = offset_nodes_many(verts, starts, rn, NODE_ARC_DEG)
-        ok = omap.clearance(Pa, max_r=r + 0.1) >= r
+        # a node inside another obstacle's margin is useless (every edge to it fails the exact check);
+        # dropping them costs a clearance query, worth it only for big maps
+        ok = omap.clearance(Pa, max_r=r + 0.1) >= r if len(Pa) > 1500 else np.ones(len(Pa), dtype=bool)
         g = _Graph(Pa[ok], (Pa - din)[ok], (Pa + dout)[ok], Na[ok])
     else:
         z = np.zeros((0, 2))
@@ -76,8 +78,8 @@ def _graph(omap: ObstacleMap, r: float) -> _Graph:
 class _Search:
     """Lazy A* over the visibility graph plus two terminals (src = V, dst = V + 1)."""
 
-    def __init__(self, omap, graph, r, src, dst, thr_src, thr_dst):
-        self.omap, self.gr, self.r = omap, graph, r
+    def __init__(self, omap, graph, r, src, dst, thr_src, thr_dst, raster_r):
+        self.omap, self.gr, self.r, self.raster_r = omap, graph, r, min(r, raster_r)
         V = len(graph.P)
         self.V = V
         self.P = np.vstack([graph.P, np.asarray(src, float)[None], np.asarray(dst, float)[None]])
@@ -101,7 +103,7 @@ class _Search:
                 reduced = True
         a, b = self.P[u], self.P[v]
         self.n_checks += 1
-        if not reduced and self.omap.segment_hits_raster(a, b, self.r):
+        if not reduced and self.omap.segment_hits_raster(a, b, self.raster_r):
             return False
         return self.omap.segment_min_distance(a, b, thr) >= thr - 1e-7
 
@@ -170,11 +172,13 @@ class _Search:
         return np.array(out[::-1])
 
 
-def _shortest(omap: ObstacleMap, r: float, src, dst, thr_src: float, thr_dst: float, max_steps: int):
+def _shortest(
+    omap: ObstacleMap, r: float, src, dst, thr_src: float, thr_dst: float, max_steps: int, raster_r: float
+):
     """Returns (polyline or None, side) with side "start"/"target" naming the enclosed end on failure."""
     graph = _graph(omap, r)
-    fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst)
-    bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src)
+    fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r)
+    bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r)
     for _ in range(max_steps):
         fwd.step()
         if fwd.done:
@@ -321,6 +325,7 @@ def plan_route(
     clearance_m: float = 0.4,
     *,
     preferred_extra_m: float = 0.1,
+    prefer_ratio: float = 1.04,
     turn_radius_m: float = 0.9,
     tolerance_m: float = 0.5,
     spacing_m: float = 0.15,
@@ -333,8 +338,9 @@ def plan_route(
             route does not depend on it (the reactive layer turns on the spot where needed).
         waypoints: sequence of world xy (m) visited in order before the goal.
         obstacles: scenario obstacles or a prebuilt :class:`ObstacleMap` (reuse it to replan cheaply).
-        clearance_m: inflation radius = walker half-width + margin (m). The route first tries
-            ``clearance_m + preferred_extra_m`` (room for the fillets), then ``clearance_m``.
+        clearance_m: inflation radius = walker half-width + margin (m); the route never comes closer.
+        preferred_extra_m, prefer_ratio: a second route with ``clearance_m + preferred_extra_m`` (room for
+            the fillets and for tracking errors) is used if it is at most ``prefer_ratio`` times longer.
         turn_radius_m: fillet radius (the walker's comfortable turning radius).
         tolerance_m: goal (and waypoint) tolerance: a target inside the margin is approached to the nearest
             point within tolerance that has full clearance.
@@ -363,13 +369,11 @@ def plan_route(
         if i_in >= 0:
             return fail(f"{name} is inside obstacles[{i_in}]")
 
-    last_err = ""
-    for r in ([clearance_m + preferred_extra_m] if preferred_extra_m > 0 else []) + [clearance_m]:
+    def corners_for(r: float):
         corners = [start]
         marks: list[int] = []
         cur = start
         cur_thr = min(r, float(omap.clearance(start[None], max_r=r + 0.1)[0]))
-        err = ""
         for name, tgt in zip(names, targets, strict=True):
             c_t = float(omap.clearance(tgt[None], max_r=r + 0.1)[0])
             end, thr_t = tgt, r
@@ -382,39 +386,45 @@ def plan_route(
             if cur_thr <= 1e-4 or thr_t <= 1e-4:
                 poly, side = None, ("start" if cur_thr <= 1e-4 else "target")
             else:
-                poly, side = _shortest(omap, r, cur, end, cur_thr, thr_t, max_steps)
+                poly, side = _shortest(omap, r, cur, end, cur_thr, thr_t, max_steps, clearance_m)
             if poly is None:
                 if side == "budget":
-                    err = f"{name}: no route found within the search budget"
-                elif side == "start" and len(corners) == 1:
-                    err = f"start {_fmt(start)} is enclosed by obstacles"
-                elif name.startswith("goal"):
-                    err = f"{name} is enclosed by obstacles"
-                else:
-                    err = f"{name} unreachable (enclosed by obstacles)"
-                break
+                    return None, None, f"{name}: no route found within the search budget"
+                if side == "start" and len(corners) == 1:
+                    return None, None, f"start {_fmt(start)} is enclosed by obstacles"
+                if name.startswith("goal"):
+                    return None, None, f"{name} is enclosed by obstacles"
+                return None, None, f"{name} unreachable (enclosed by obstacles)"
             corners.extend(list(poly[1:]))
             marks.append(len(corners) - 1)
             cur, cur_thr = end, thr_t
-        if err:
-            last_err = err
-            continue
         C = np.array(corners)
         keep = np.ones(len(C), dtype=bool)
         keep[1:] = np.hypot(*(np.diff(C, axis=0).T)) > 1e-6
         idx_map = np.cumsum(keep) - 1
-        C = C[keep]
-        marks = [int(idx_map[m]) for m in marks]
-        path = smooth_polyline(
-            omap, C, r, turn_radius_m, spacing_m, protect=marks[:-1], protect_cut_m=0.4 * tolerance_m
-        )
-        tidx = []
-        lo = 0
-        for t in targets:
-            dd = np.hypot(path[lo:, 0] - t[0], path[lo:, 1] - t[1])
-            lo = lo + int(np.argmin(dd))
-            tidx.append(lo)
-        tidx[-1] = len(path) - 1
-        length = float(np.hypot(*(np.diff(path, axis=0).T)).sum()) if len(path) > 1 else 0.0
-        return PlanResult(True, "ok", "ok", path, length, C, tidx, r, time.perf_counter() - t0)
-    return fail(last_err)
+        return C[keep], [int(idx_map[m]) for m in marks], ""
+
+    C, marks, err = corners_for(clearance_m)
+    if C is None:
+        return fail(err)
+    r = clearance_m
+    if preferred_extra_m > 0:
+        C2, marks2, _ = corners_for(clearance_m + preferred_extra_m)
+        if C2 is not None and _length(C2) <= prefer_ratio * _length(C):
+            C, marks, r = C2, marks2, clearance_m + preferred_extra_m
+    path = smooth_polyline(
+        omap, C, r, turn_radius_m, spacing_m, protect=marks[:-1], protect_cut_m=0.4 * tolerance_m
+    )
+    tidx = []
+    lo = 0
+    for t in targets:
+        dd = np.hypot(path[lo:, 0] - t[0], path[lo:, 1] - t[1])
+        lo = lo + int(np.argmin(dd))
+        tidx.append(lo)
+    tidx[-1] = len(path) - 1
+    return PlanResult(True, "ok", "ok", path, _length(path), C, tidx, r, time.perf_counter() - t0)
+
+
+def _length(p: np.ndarray) -> float:
+    """Length (m) of a polyline ``(k, 2)``."""
+    return float(np.hypot(*(np.diff(p, axis=0).T)).sum()) if len(p) > 1 else 0.0

@@ -251,9 +251,14 @@ def simulate_unicycle(
     out["time_s"] = t
     out["replans"] = nav.n_replans
     out["waypoints_in_order"] = nav.next_wp == len(scn.waypoints)
-    ref = shortest_length(start, goal, scn.waypoints, omap, lim.half_width_m)
+    # the reference: the shortest route on the map inflated by the planning clearance (what the walker is
+    # allowed to use); the shortest route for the bare half-width is reported too
+    ref = shortest_length(start, goal, scn.waypoints, omap, clearance_m)
+    ref_body = shortest_length(start, goal, scn.waypoints, omap, lim.half_width_m)
     out["shortest_m"] = ref
+    out["shortest_body_m"] = ref_body
     out["ratio"] = walked / ref if ref > 1e-6 else float("nan")
+    out["ratio_body"] = walked / ref_body if ref_body > 1e-6 else float("nan")
     return out
 
 

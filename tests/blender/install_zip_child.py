@@ -1,11 +1,12 @@
 """Child process of ``test_install_zip.py``: install the built extension zip into a fresh ``bpy`` and use it.
 
-Run as ``python install_zip_child.py ZIP OUT_DIR`` with ``BLENDER_USER_RESOURCES`` (and the other
-``BLENDER_USER_*`` variables) pointing at an empty directory, so the user's own Blender configuration is never
-touched. Before ``bpy`` is imported, the interpreter's site-packages is cut down to ``bpy`` and what ``bpy``
-itself depends on (what a Blender install ships: numpy, requests, ...). mujoco and the rest of the project's
-dependencies are therefore *not* importable unless the extension's bundled wheels provide them, exactly as in
-a real Blender.
+Run as ``python install_zip_child.py ZIP OUT_DIR`` (bpy from PyPI) or ``blender --background
+--factory-startup --python install_zip_child.py -- ZIP OUT_DIR`` (a real Blender), with
+``BLENDER_USER_RESOURCES`` (and the other ``BLENDER_USER_*`` variables) pointing at an empty directory, so the
+user's own Blender configuration is never touched. With bpy from PyPI, before ``bpy`` is imported the
+interpreter's site-packages is cut down to ``bpy`` and what ``bpy`` itself depends on (what a Blender install
+ships: numpy, requests, ...). mujoco and the rest of the project's dependencies are therefore *not* importable
+unless the extension's bundled wheels provide them, exactly as in a real Blender.
 
 Prints one line ``WALKER_INSTALL_RESULT {json}`` and leaves with ``os._exit`` (status 0 = every step passed),
 so a crash at interpreter exit in some bpy builds (seen with 4.2) cannot change the outcome.
@@ -81,14 +82,17 @@ def run(zip_path: Path, out_dir: Path, report: dict[str, Any]) -> None:
         report.update(info)
         print(f"install_zip_child: {name} {info if info else ''}", flush=True)
 
-    shim = isolate_site_packages()
-    try:
-        import mujoco  # noqa: F401
+    if "bpy" in sys.modules:
+        step("inside a Blender binary")  # Blender's own Python: nothing to isolate.
+    else:
+        shim = isolate_site_packages()
+        try:
+            import mujoco  # noqa: F401
 
-        raise AssertionError("mujoco importable before the extension is installed: isolation failed")
-    except ImportError:
-        pass
-    step("isolated", shim=str(shim))
+            raise AssertionError("mujoco importable before the extension is installed: isolation failed")
+        except ImportError:
+            pass
+        step("isolated", shim=str(shim))
 
     import bpy
 
@@ -173,7 +177,8 @@ def run(zip_path: Path, out_dir: Path, report: dict[str, Any]) -> None:
 
 
 def main() -> None:
-    zip_path, out_dir = Path(sys.argv[1]).resolve(), Path(sys.argv[2]).resolve()
+    args = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else sys.argv[1:]
+    zip_path, out_dir = Path(args[0]).resolve(), Path(args[1]).resolve()
     report: dict[str, Any] = {"ok": False}
     try:
         run(zip_path, out_dir, report)

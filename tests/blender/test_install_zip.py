@@ -67,9 +67,22 @@ def test_install_zip_enable_flow_disable_remove(tmp_path: Path) -> None:
         PYTHONNOUSERSITE="1",
         WALKER_TEST_SCRATCH=str(tmp_path),
     )
+    cmd = [sys.executable, str(CHILD), str(zip_path), str(out)]
+    if "bpy" in sys.modules and (blender := sys.modules["bpy"].app.binary_path):
+        # Inside a real Blender (scripts/run_in_blender.sh): the child is a fresh Blender process.
+        cmd = [
+            blender,
+            "--background",
+            "--factory-startup",
+            "--python-exit-code",
+            "1",
+            "--python",
+            str(CHILD),
+        ]
+        cmd += ["--", str(zip_path), str(out)]
     # cwd outside the repository: the repository's walker_addon must not be importable by accident.
     proc = subprocess.run(
-        [sys.executable, str(CHILD), str(zip_path), str(out)],
+        cmd,
         cwd=tmp_path,
         env=env,
         capture_output=True,

@@ -88,8 +88,10 @@ def body_dimensions(height_m: float, mass_kg: float, sex: str) -> Body:
         "shank": pct("shank"),
         "foot": pct("foot"),
     }
-    total = parts["head"] + parts["trunk"] + 2 * sum(
-        parts[k] for k in ("upper_arm", "forearm", "thigh", "shank", "foot")
+    total = (
+        parts["head"]
+        + parts["trunk"]
+        + 2 * sum(parts[k] for k in ("upper_arm", "forearm", "thigh", "shank", "foot"))
     )
     m = {k: M * v / total for k, v in parts.items()}
 

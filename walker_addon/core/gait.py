@@ -70,7 +70,9 @@ def swing_keys(lift_xy, land_xy, lift_z: float, land_z: float, clearance: float)
 
 def _catmull(p0: float, p1: float, p2: float, p3: float, t: float) -> float:
     t2 = t * t
-    return 0.5 * (2 * p1 + (-p0 + p2) * t + (2 * p0 - 5 * p1 + 4 * p2 - p3) * t2 + (-p0 + 3 * p1 - 3 * p2 + p3) * t2 * t)
+    return 0.5 * (
+        2 * p1 + (-p0 + p2) * t + (2 * p0 - 5 * p1 + 4 * p2 - p3) * t2 + (-p0 + 3 * p1 - 3 * p2 + p3) * t2 * t
+    )
 
 
 def interpolate_keys(keys, u: float) -> tuple[float, float, float]:

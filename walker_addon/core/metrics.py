@@ -111,9 +111,7 @@ def summarize(sim, res) -> dict[str, Any]:
     m = sim.model
     com = res.com
     path = float(np.sum(np.hypot(*np.diff(com[:, :2], axis=0).T))) if len(com) > 1 else 0.0
-    qadr = {
-        mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j): int(m.jnt_qposadr[j]) for j in range(m.njnt)
-    }
+    qadr = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j): int(m.jnt_qposadr[j]) for j in range(m.njnt)}
     gm = gait_metrics(res.frame_time, res.qpos, res.foot_contact, res.foot_pos, qadr)
     curves = {k: gm.pop(k) for k in list(gm) if k.endswith("_curve_deg")}
     # speed after the first steps, while walking: COM displacement over time between 3 s and the stop

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import tempfile
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -71,19 +73,36 @@ class Result:
     def save(self, path: str | Path) -> Path:
         """Write atomically: a temporary file in the same folder, renamed over ``path`` when complete."""
         path = Path(path)
-        arrays = {k: getattr(self, k) for k in ARRAY_KEYS}
+        arrays = {k: np.asarray(getattr(self, k)) for k in ARRAY_KEYS}
         arrays["meta_json"] = np.array(json.dumps(self.meta, sort_keys=True))
-        arrays["summary_json"] = np.array(json.dumps(self.summary, sort_keys=True))
+        stored = {k: v for k, v in self.summary.items() if k not in WALL_CLOCK_KEYS}
+        arrays["summary_json"] = np.array(json.dumps(stored, sort_keys=True))
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=".walker-", suffix=".npz", dir=path.parent)
         try:
             with os.fdopen(fd, "wb") as f:
-                np.savez_compressed(f, **arrays)
+                _write_npz(f, arrays)
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
             raise
         return path
+
+
+# Wall-clock figures differ from run to run; they are printed and written to --summary, but kept out of the
+# result file so that the same scenario always gives the same file, byte for byte.
+WALL_CLOCK_KEYS = ("wall_time_s", "real_time_factor")
+
+
+def _write_npz(f, arrays: dict[str, np.ndarray]) -> None:
+    """Like ``np.savez_compressed`` but reproducible: fixed timestamps and order in the zip."""
+    with zipfile.ZipFile(f, "w", compression=zipfile.ZIP_DEFLATED) as z:
+        for name in sorted(arrays):
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            buf = io.BytesIO()
+            np.lib.format.write_array(buf, np.asanyarray(arrays[name]), allow_pickle=False)
+            z.writestr(info, buf.getvalue())
 
 
 def model_to_bytes(model: mujoco.MjModel) -> np.ndarray:

@@ -133,7 +133,9 @@ class Scenario:
 # Parsing helpers
 
 
-def _number(v: Any, path: str, lo: float | None = None, hi: float | None = None, *, open_lo: bool = False) -> float:
+def _number(
+    v: Any, path: str, lo: float | None = None, hi: float | None = None, *, open_lo: bool = False
+) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise ScenarioError(path, f"expected a number, got {type(v).__name__} {json.dumps(v)[:40]}")
     x = float(v)
@@ -190,7 +192,9 @@ def _parse_walker(v: Any) -> WalkerParams:
         kw["mass_kg"] = _number(o["mass_kg"], "walker.mass_kg", *MASS_RANGE_KG)
     if "sex" in o:
         if o["sex"] not in SEXES:
-            raise ScenarioError("walker.sex", f"must be one of {', '.join(SEXES)}, got {json.dumps(o['sex'])[:30]}")
+            raise ScenarioError(
+                "walker.sex", f"must be one of {', '.join(SEXES)}, got {json.dumps(o['sex'])[:30]}"
+            )
         kw["sex"] = o["sex"]
     if "speed_mps" in o:
         kw["speed_mps"] = _number(o["speed_mps"], "walker.speed_mps", *SPEED_RANGE_MPS)
@@ -239,14 +243,18 @@ def _parse_obstacle(v: Any, path: str) -> Obstacle:
         return PolygonObstacle(
             points=points, height=_number(o.get("height", 1.0), f"{path}.height", 0.0, big, open_lo=True)
         )
-    raise ScenarioError(f"{path}.shape", f"must be one of box, cylinder, polygon, got {json.dumps(shape)[:30]}")
+    raise ScenarioError(
+        f"{path}.shape", f"must be one of box, cylinder, polygon, got {json.dumps(shape)[:30]}"
+    )
 
 
 def _parse_push(v: Any, path: str) -> Push:
     o = _obj(v, path, {"time_s", "body", "force_n", "torque_nm", "duration_s"}, {"time_s", "body"})
     body = o["body"]
     if body not in PUSH_BODIES:
-        raise ScenarioError(f"{path}.body", f"unknown body {json.dumps(body)[:30]} (known: {', '.join(PUSH_BODIES)})")
+        raise ScenarioError(
+            f"{path}.body", f"unknown body {json.dumps(body)[:30]} (known: {', '.join(PUSH_BODIES)})"
+        )
     force = _vec(o.get("force_n", [0.0, 0.0, 0.0]), 3, f"{path}.force_n", -5000.0, 5000.0)
     torque = _vec(o.get("torque_nm", [0.0, 0.0, 0.0]), 3, f"{path}.torque_nm", -1000.0, 1000.0)
     return Push(
@@ -260,7 +268,18 @@ def _parse_push(v: Any, path: str) -> Push:
 
 def parse_scenario(data: Any) -> Scenario:
     """Validate a decoded JSON document and fill in every default."""
-    top = {"version", "walker", "start", "goal", "waypoints", "obstacles", "pushes", "max_time_s", "fps", "seed"}
+    top = {
+        "version",
+        "walker",
+        "start",
+        "goal",
+        "waypoints",
+        "obstacles",
+        "pushes",
+        "max_time_s",
+        "fps",
+        "seed",
+    }
     o = _obj(data, "", top, {"version"})
     version = o["version"]
     if isinstance(version, bool) or not isinstance(version, int):

@@ -57,7 +57,11 @@ class Simulation:
         self.foot_ids = {"l": self.ids["foot_l"], "r": self.ids["foot_r"]}
         self.sole_gids = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"sole_{s}") for s in "lr"}
         self.floor_gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
-        ob_g = [i for i in range(m.ngeom) if (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, i) or "").startswith("obstacle_")]
+        ob_g = [
+            i
+            for i in range(m.ngeom)
+            if (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, i) or "").startswith("obstacle_")
+        ]
         self.obstacle_gids = np.array(ob_g, dtype=np.int64)
         self.body_geom_mask = np.zeros(m.ngeom, dtype=bool)
         self.body_geom_mask[np.nonzero(m.geom_bodyid > 0)[0]] = True
@@ -69,15 +73,31 @@ class Simulation:
         ankle_xy = {s: (float(d.xpos[self.foot_ids[s], 0]), float(d.xpos[self.foot_ids[s], 1])) for s in "lr"}
         g = servo_gains(self.body)["ankle"]
         self.controller = WalkController(self.body, w, heading, ankle_xy, g.kp, g.kv)
-        self.ankle_joints = [f"ankle_{s}_{a}" for s in "lr" for a in ("pitch", "roll")]
-        self.ankle_adr = {n: (int(m.jnt_qposadr[m.joint(n).id]), int(m.jnt_dofadr[m.joint(n).id])) for n in self.ankle_joints}
+        self.ankle_joints = [
+            j.format(s=s)
+            for s in "lr"
+            for j in (
+                "hip_{s}_yaw",
+                "hip_{s}_roll",
+                "hip_{s}_pitch",
+                "knee_{s}",
+                "ankle_{s}_pitch",
+                "ankle_{s}_roll",
+            )
+        ]
+        self.ankle_adr = {
+            n: (int(m.jnt_qposadr[m.joint(n).id]), int(m.jnt_dofadr[m.joint(n).id]))
+            for n in self.ankle_joints
+        }
         self.navigator = make_navigator(scenario, self.body)
         self.plan = self.navigator.plan_xy
 
         self.max_steps = int(round(scenario.max_time_s / self.dt))
         self.fps = scenario.fps
         n_frames = int(math.floor(scenario.max_time_s * self.fps + 1e-9)) + 1
-        self.frame_steps = np.array([int(round(i / self.fps / self.dt)) for i in range(n_frames)], dtype=np.int64)
+        self.frame_steps = np.array(
+            [int(round(i / self.fps / self.dt)) for i in range(n_frames)], dtype=np.int64
+        )
         self.pushes = self._compile_pushes()
 
         self.step = 0
@@ -146,7 +166,14 @@ class Simulation:
         self._com_vel = 0.5 * self._com_vel + 0.5 * vel if self.step > 0 else vel * 0.0
         cv = self._com_vel
         contact = self._foot_contacts()
-        ankle = {s: (float(xp[self.foot_ids[s], 0]), float(xp[self.foot_ids[s], 1]), float(xp[self.foot_ids[s], 2])) for s in "lr"}
+        ankle = {
+            s: (
+                float(xp[self.foot_ids[s], 0]),
+                float(xp[self.foot_ids[s], 1]),
+                float(xp[self.foot_ids[s], 2]),
+            )
+            for s in "lr"
+        }
         fyaw = {}
         for s in "lr":
             fm = d.xmat[self.foot_ids[s]]
@@ -162,6 +189,7 @@ class Simulation:
             contact={"l": bool(contact[0]), "r": bool(contact[1])},
             joint_q={n: float(d.qpos[a]) for n, (a, _) in self.ankle_adr.items()},
             joint_qd={n: float(d.qvel[v]) for n, (_, v) in self.ankle_adr.items()},
+            torso_angvel=(float(d.cvel[tid, 0]), float(d.cvel[tid, 1]), float(d.cvel[tid, 2])),
         )
 
     # ------------------------------------------------------------------------------------------------
@@ -210,7 +238,10 @@ class Simulation:
 
     def _record_frames(self) -> None:
         d = self.data
-        while self.frame_index + 1 < len(self.frame_steps) and self.frame_steps[self.frame_index + 1] == self.step:
+        while (
+            self.frame_index + 1 < len(self.frame_steps)
+            and self.frame_steps[self.frame_index + 1] == self.step
+        ):
             self.frame_index += 1
             self.frames_qpos.append(d.qpos.copy())
             self.frames_qvel.append(d.qvel.copy())
@@ -223,7 +254,11 @@ class Simulation:
             self.fall_time = self.step * self.dt
             self._finish("fell", f"fell at t = {self.fall_time:.2f} s")
             return
-        if self.reach_time is not None and self.controller.tel.phase == "stand" and self.step * self.dt > self.reach_time + 0.5:
+        if (
+            self.reach_time is not None
+            and self.controller.tel.phase == "stand"
+            and self.step * self.dt > self.reach_time + 0.5
+        ):
             self._finish("reached", f"reached the goal at t = {self.reach_time:.2f} s and stopped")
             return
         if self.step >= self.max_steps:
@@ -253,7 +288,9 @@ class Simulation:
         self.wall_time += time.perf_counter() - t0
         return self.done
 
-    def run(self, progress: Callable[[float], None] | None = None, should_cancel: Callable[[], bool] | None = None) -> Result | None:
+    def run(
+        self, progress: Callable[[float], None] | None = None, should_cancel: Callable[[], bool] | None = None
+    ) -> Result | None:
         last = -1.0
         while not self.step_frame():
             if should_cancel is not None and should_cancel():
@@ -305,7 +342,9 @@ class Simulation:
             "fps": sc.fps,
             "joint_names": [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, i) for i in range(m.njnt)],
             "actuator_names": [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu)],
-            "body_names": [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, i) or "world" for i in range(m.nbody)],
+            "body_names": [
+                mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, i) or "world" for i in range(m.nbody)
+            ],
         }
         frame_step = self.frame_steps[:n].copy()
         res = Result(

@@ -1,0 +1,78 @@
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def run(*args, cwd=None):
+    return subprocess.run(
+        [sys.executable, "-m", "walker_addon", *args],
+        cwd=cwd or ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+def test_simulate_writes_result_summary_plot_and_prints_summary(tmp_path):
+    sc = tmp_path / "s.json"
+    sc.write_text(json.dumps({"version": 1, "goal": {"position": [1.5, 0.0]}, "max_time_s": 4}))
+    out, summ, png = tmp_path / "r.npz", tmp_path / "s.out.json", tmp_path / "m.png"
+    p = run("simulate", str(sc), "-o", str(out), "--summary", str(summ), "--plot", str(png), "--quiet")
+    assert p.returncode == 0, p.stderr
+    line = json.loads(p.stdout.strip().splitlines()[-1])
+    assert line["status"] in ("reached", "fell", "timeout")
+    assert json.loads(summ.read_text())["status"] == line["status"]
+    assert out.stat().st_size > 1000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    r = run("replay", str(out))
+    assert r.returncode == 0, r.stderr
+
+
+@pytest.mark.parametrize(
+    "content, needle",
+    [
+        ("not json", "not valid JSON"),
+        ('{"version": 1, "walker": {"height_m": 9}}', "walker.height_m"),
+        ('{"version": 1, "pushes": [{"time_s": 1, "body": "wing"}]}', "pushes[0].body"),
+        ('{"version": 7}', "version"),
+        ('{"version": 1, "obstacles": [{"shape": "box", "center": [0, 0], "size": [1, NaN, 1]}]}', "NaN"),
+    ],
+)
+def test_invalid_scenario_exit_2_one_line_no_file(tmp_path, content, needle):
+    sc = tmp_path / "bad.json"
+    sc.write_text(content)
+    out = tmp_path / "r.npz"
+    p = run("simulate", str(sc), "-o", str(out), "--summary", str(tmp_path / "s.json"))
+    assert p.returncode == 2
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and "Traceback" not in p.stderr
+    assert list(tmp_path.iterdir()) == [sc]
+
+
+def test_missing_file_and_bad_replay_input(tmp_path):
+    p = run("simulate", str(tmp_path / "nope.json"), "-o", str(tmp_path / "r.npz"))
+    assert p.returncode == 2 and "not found" in p.stderr
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"junk")
+    p = run("replay", str(junk))
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
+
+
+def test_model_command_writes_mjcf(tmp_path):
+    p = run("model", "-o", str(tmp_path / "w.xml"), "--height-m", "1.6", "--mass-kg", "55", "--sex", "female")
+    assert p.returncode == 0, p.stderr
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_path(str(tmp_path / "w.xml"))
+    assert m.nu == 20 and abs(sum(m.body_mass) - 55) < 1e-3  # MJCF text keeps 6 significant digits
+    p = run("model", "--height-m", "3")
+    assert p.returncode == 2 and "height_m" in p.stderr
+
+
+def test_import_without_bpy():
+    code = "import sys, walker_addon, walker_addon.core.simulation; assert 'bpy' not in sys.modules"
+    assert subprocess.run([sys.executable, "-c", code], cwd=ROOT).returncode == 0

@@ -1,0 +1,85 @@
+import hashlib
+
+import numpy as np
+import pytest
+
+from walker_addon.core.result import load_result, replay
+from walker_addon.core.scenario import parse_scenario
+from walker_addon.core.simulation import simulate
+
+SCEN = {
+    "version": 1,
+    "walker": {"speed_mps": 1.0},
+    "max_time_s": 3.0,
+    "fps": 30,
+    "pushes": [{"time_s": 1.0, "body": "torso", "force_n": [20.0, 0.0, 0.0], "duration_s": 0.1}],
+}
+
+
+@pytest.fixture(scope="module")
+def result():
+    return simulate(parse_scenario(SCEN))
+
+
+def test_result_has_every_contract_array_with_shapes(result):
+    m = result.model()
+    n = result.n_frames
+    assert result.model_mjb.dtype == np.uint8
+    assert result.qpos0.shape == (m.nq,) and result.qvel0.shape == (m.nv,)
+    assert result.ctrl.shape[1] == m.nu and result.ctrl.shape[0] == result.frame_step[-1]
+    assert result.pushes.shape == (1, 9) and result.pushes[0, 0] == m.body("torso").id
+    assert result.qpos.shape == (n, m.nq)
+    assert result.body_xpos.shape == (n, m.nbody, 3) and result.body_xquat.shape == (n, m.nbody, 4)
+    assert result.foot_contact.shape == (n, 2) and result.foot_contact.dtype == bool
+    assert result.com.shape == (n, 3) and result.plan.shape[1] == 2
+    # frame i is the state after frame_time[i] / timestep steps; frame 0 is the initial state
+    assert np.allclose(result.frame_time, result.frame_step * result.meta["timestep"])
+    assert np.array_equal(result.qpos[0], result.qpos0)
+    assert np.allclose(np.diff(result.frame_time), 1 / 30, atol=result.meta["timestep"])
+    for k in (
+        "status",
+        "message",
+        "reached_goal",
+        "time_to_goal_s",
+        "fell",
+        "fall_time_s",
+        "collided",
+        "min_clearance_m",
+        "path_length_m",
+        "sim_time_s",
+        "wall_time_s",
+    ):
+        assert k in result.summary
+    for k in (
+        "scenario",
+        "product_version",
+        "mujoco_version",
+        "timestep",
+        "control_rate_hz",
+        "fps",
+        "joint_names",
+        "body_names",
+    ):
+        assert k in result.meta
+
+
+def test_saved_result_replays_bit_for_bit(result, tmp_path):
+    p = result.save(tmp_path / "r.npz")
+    loaded = load_result(p)
+    rep = replay(loaded)
+    assert rep.identical and rep.frames_compared == result.n_frames
+
+
+def test_tampered_controls_are_detected(result, tmp_path):
+    loaded = load_result(result.save(tmp_path / "r.npz"))
+    loaded.ctrl = loaded.ctrl.copy()
+    loaded.ctrl[len(loaded.ctrl) // 2, 3] += 1e-9
+    rep = replay(loaded)
+    assert not rep.identical and rep.first_mismatch_frame is not None
+
+
+def test_same_scenario_gives_identical_files(result, tmp_path):
+    again = simulate(parse_scenario(SCEN))
+    a = result.save(tmp_path / "a.npz").read_bytes()
+    b = again.save(tmp_path / "b.npz").read_bytes()
+    assert hashlib.sha256(a).hexdigest() == hashlib.sha256(b).hexdigest()

@@ -1,0 +1,80 @@
+"""Walking benchmark: speed of the simulation loop against bare physics, and the gait figures.
+
+    uv run python -m benchmarks.walk_bench [--seconds 60] [--speed 1.3] [--repeats 3]
+
+Prints, from one run on this machine: the real-time factor of ``simulate`` on a straight walk; the cost ratio
+of the full loop (planner, gait, IK, balance, recording) to a bare ``mj_step`` loop of the same model and
+number of steps (medians of the repeats, interleaved so machine noise hits both alike); and the gait figures
+(stance %, double support %, cadence, step length, peak swing knee flexion, foot slide per stance, and the
+correlation of the hip, knee and ankle curves with the normative ones).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+import mujoco
+
+from walker_addon.core.scenario import parse_scenario
+from walker_addon.core.simulation import Simulation
+
+
+def bare_loop(sim_model: mujoco.MjModel, qpos0, n_steps: int, ctrl) -> float:
+    d = mujoco.MjData(sim_model)
+    d.qpos[:] = qpos0
+    t0 = time.perf_counter()
+    for k in range(n_steps):
+        d.ctrl[:] = ctrl[k]
+        mujoco.mj_step(sim_model, d)
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seconds", type=float, default=60.0)
+    ap.add_argument("--speed", type=float, default=1.3)
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args()
+    scen = parse_scenario(
+        {"version": 1, "walker": {"speed_mps": args.speed}, "max_time_s": args.seconds, "fps": 30}
+    )
+    full, bare, summaries = [], [], []
+    for _ in range(args.repeats):
+        sim = Simulation(scen)
+        t0 = time.perf_counter()
+        res = sim.run()
+        full.append(time.perf_counter() - t0)
+        summaries.append(res.summary)
+        n = res.ctrl.shape[0]
+        bare.append(bare_loop(sim.model, res.qpos0, n, res.ctrl))
+    s = summaries[0]
+    sim_t = s["sim_time_s"]
+    f_med, b_med = statistics.median(full), statistics.median(bare)
+    print(f"walk: {sim_t:.1f} s simulated at {args.speed} m/s, status {s['status']} ({s['message']})")
+    print(f"simulate real-time factor (whole run incl. recording): {sim_t / f_med:.1f}x  (median of {args.repeats})")
+    print(f"bare mj_step loop real-time factor:                    {sim_t / b_med:.1f}x")
+    print(f"full loop / bare physics cost ratio:                   {f_med / b_med:.2f}  (goal <= 2)")
+    g = s.get("gait", {})
+    print("gait figures (left leg, after the first 3 s):")
+    for k in (
+        "stance_pct",
+        "double_support_pct",
+        "cadence_spm",
+        "step_length_m",
+        "peak_swing_knee_flexion_deg",
+        "foot_slide_m_per_stance",
+        "hip_r",
+        "knee_r",
+        "ankle_r",
+    ):
+        v = g.get(k)
+        print(f"  {k:30s} {v:.3f}" if isinstance(v, float) else f"  {k:30s} {v}")
+    print(f"  mean speed                     {s.get('mean_speed_mps')}")
+    print(json.dumps({"rtf": sim_t / f_med, "bare_rtf": sim_t / b_med, "ratio": f_med / b_med, "gait": g}))
+
+
+if __name__ == "__main__":
+    main()

@@ -166,8 +166,7 @@ def sha256_of(path: Path) -> str:
 
 
 def pip_download(requirement: str, platform: Platform, python_version: str | None, dest: Path) -> set[str]:
-    """Download one wheel with pip; returns the names of the files that appeared in ``dest``."""
-    before = {p.name for p in dest.glob("*.whl")}
+    """Download one wheel with pip into ``dest``; returns its file name(s)."""
     # Download into a scratch dir so we know exactly which file pip picked.
     scratch = dest / ".download"
     if scratch.exists():
@@ -204,7 +203,6 @@ def pip_download(requirement: str, platform: Platform, python_version: str | Non
     for name in got:
         (scratch / name).replace(dest / name)
     shutil.rmtree(scratch)
-    del before
     return got
 
 

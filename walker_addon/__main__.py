@@ -170,11 +170,26 @@ def cmd_demo(args: argparse.Namespace) -> int:
         quiet=args.quiet,
     )
     rc = cmd_simulate(ns)
-    print(
-        f"demo written to {outdir.resolve()}: scenario.json, result.npz, summary.json, map.png",
-        file=sys.stderr,
-    )
+    made = ["scenario.json", "result.npz", "summary.json", "map.png"]
+    if not args.no_blender:
+        made += _blender_demo(outdir)
+    print(f"demo written to {outdir.resolve()}: {', '.join(made)}", file=sys.stderr)
     return rc
+
+
+def _blender_demo(outdir: Path) -> list[str]:
+    """The same scene in Blender, headless: character, target, obstacles, baked walk; .blend, GLB, FBX."""
+    import importlib.util
+    import subprocess
+
+    script = Path(__file__).resolve().parent.parent / "scripts" / "demo_blend.py"
+    if importlib.util.find_spec("bpy") is None or not script.is_file():
+        print("bpy is not installed here: skipped the Blender part of the demo", file=sys.stderr)
+        return []
+    p = subprocess.run([sys.executable, str(script), str(outdir)], check=False)
+    if p.returncode != 0:
+        raise RuntimeError(f"the Blender demo ({script.name}) failed with exit status {p.returncode}")
+    return [f.name for f in sorted(outdir.iterdir()) if f.suffix in (".blend", ".glb", ".fbx")]
 
 
 class _Parser(argparse.ArgumentParser):
@@ -213,6 +228,7 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser("demo", help="simulate the built-in default scene into a folder")
     d.add_argument("outdir", nargs="?", default="out/demo")
     d.add_argument("--quiet", action="store_true")
+    d.add_argument("--no-blender", action="store_true", help="only the simulation, not the Blender scene")
     d.set_defaults(func=cmd_demo)
     return p
 

@@ -22,6 +22,7 @@ import site
 import sys
 import tempfile
 import traceback
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -107,7 +108,12 @@ def run(zip_path: Path, out_dir: Path, report: dict[str, Any]) -> None:
     ext_dir = user_dir / REPO / EXTENSION_ID
     assert (ext_dir / "blender_manifest.toml").is_file(), f"not installed in {ext_dir}"
     assert MODULE in prefs.addons, f"{MODULE} not enabled after install"
-    step("installed", ext_dir=str(ext_dir))
+    with zipfile.ZipFile(zip_path) as zf:
+        packaged = [n for n in zf.namelist() if not n.endswith("/") and not n.startswith("wheels/")]
+    missing = [n for n in packaged if not (ext_dir / n).is_file()]
+    assert not missing, f"installed extension lacks {missing}"
+    assert not (ext_dir / "tests").exists() and not (ext_dir / "walker_addon" / "tests").exists()
+    step("installed", ext_dir=str(ext_dir), files=len(packaged))
 
     import mujoco
 

@@ -123,6 +123,10 @@ def summarize(sim, res) -> dict[str, Any]:
     if sel.sum() > 30:
         d = com[sel][-1, :2] - com[sel][0, :2]
         speed = float(np.hypot(*d) / (t[sel][-1] - t[sel][0]))
+        if sim.scenario.goal is None and np.hypot(*d) > 0.5:
+            h0 = math.radians(sim.scenario.start.heading_deg)
+            walked = math.atan2(d[1], d[0])
+            heading_dev = abs(math.degrees((walked - h0 + math.pi) % (2 * math.pi) - math.pi))
     summary = {
         "status": sim.status,
         "message": sim.message,
@@ -175,6 +179,11 @@ def _min_clearance(sim, res) -> float | None:
         mujoco.mj_kinematics(m, d)
         for og in near:
             for bg in body_g:
-                dist = mujoco.mj_geomDistance(m, d, int(bg), int(og), 1.0, fromto)
+                dist = mujoco.mj_geomDistance(m, d, int(bg), int(og), 2.0, fromto)
                 best = min(best, dist)
-    return float(best) if math.isfinite(best) else 1.0
+    if math.isfinite(best):
+        return float(best)
+    # never within the 1.5 m window: the closest approach of the centre of mass to an obstacle's bounding
+    # circle, a lower bound on the true clearance
+    gaps = [np.min(np.hypot(*(res.com[:, :2] - xy).T)) - r for xy, r in zip(ob_xy, ob_r, strict=True)]
+    return float(min(gaps))

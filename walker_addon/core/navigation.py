@@ -75,13 +75,64 @@ class SeekNavigator:
         return NavCommand(v, max(-rate_max, min(rate_max, 1.5 * phi)), "walk")
 
 
+class PlannedNavigator:
+    """The planner's global route followed by its reactive layer (:mod:`walker_addon.core.planner`)."""
+
+    def __init__(self, scenario: Scenario, body: Body) -> None:
+        from .planner import Navigator, ObstacleMap, WalkerLimits, plan_route
+
+        assert scenario.goal is not None
+        self.half_width = walker_half_width(body)
+        self.clearance = self.half_width + PLAN_MARGIN_M
+        omap = ObstacleMap(scenario.obstacles)
+        start = scenario.start.position
+        heading = math.radians(scenario.start.heading_deg)
+        goal = scenario.goal
+        plan = plan_route(
+            start,
+            heading,
+            goal.position,
+            scenario.waypoints,
+            omap,
+            self.clearance,
+            tolerance_m=goal.tolerance_m,
+        )
+        self.plan = plan
+        self.unreachable = not plan.ok
+        self.message = plan.message if not plan.ok else ""
+        self.plan_xy = np.asarray(plan.path, dtype=float).reshape(-1, 2) if plan.ok else np.zeros((0, 2))
+        limits = WalkerLimits(v_max=scenario.walker.speed_mps, half_width_m=self.half_width)
+        self.nav = (
+            Navigator(
+                plan,
+                goal.position,
+                goal.tolerance_m,
+                omap,
+                limits,
+                waypoints=scenario.waypoints,
+                clearance_m=self.clearance,
+            )
+            if plan.ok
+            else None
+        )
+
+    def command(self, t: float, x: float, y: float, heading: float, speed_now: float) -> NavCommand:
+        if self.nav is None:
+            return NavCommand(0.0, 0.0, "stop", False)
+        c = self.nav.command(t, x, y, heading, speed_now)
+        return NavCommand(c.speed_mps, c.yaw_rate_rps, c.mode, c.done)
+
+
+PLAN_MARGIN_M = 0.15  # clearance kept beyond the walker's half-width (swinging arms, sway, tracking)
+
+
+def walker_half_width(body: Body) -> float:
+    """Half the walker's width: shoulder joint plus the upper arm's girth and a little arm swing outwards."""
+    return body.shoulder_half_width + 1.5 * body.upper_arm.radius
+
+
 def make_navigator(scenario: Scenario, body: Body):
+    """No goal: walk straight ahead. A goal: plan around the obstacles and follow the plan."""
     if scenario.goal is None:
         return StraightNavigator(scenario.walker.speed_mps)
-    try:
-        from .planner import navigator_for  # the planner issue's global + reactive layers
-    except ImportError:
-        navigator_for = None
-    if navigator_for is not None:
-        return navigator_for(scenario, body)
-    return SeekNavigator(scenario, body)
+    return PlannedNavigator(scenario, body)

@@ -155,7 +155,7 @@ class Simulation:
         return fell
 
     def _measure(self) -> Measured:
-        m, d = self.model, self.data
+        d = self.data
         tid = self.torso_id
         xp = d.xpos
         R = d.xmat[tid]
@@ -345,6 +345,8 @@ class Simulation:
             "body_names": [
                 mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, i) or "world" for i in range(m.nbody)
             ],
+            "plan_clearance_m": getattr(self.navigator, "clearance", None),
+            "walker_half_width_m": getattr(self.navigator, "half_width", None),
         }
         frame_step = self.frame_steps[:n].copy()
         res = Result(

@@ -294,8 +294,9 @@ def smooth_polyline(
                 if cut > protect_cut_m:
                     R = R * 0.5
                     continue
-            arc = _arc_points(c, Re, a0, dth, spacing_m)
-            if float(omap.clearance(arc, max_r=clearance_m + 0.1).min()) >= need:
+            arc = _arc_points(c, Re, a0, dth, 0.25 * spacing_m)
+            sag = spacing_m**2 / (8.0 * Re)  # the output's chords cut inside the arc by this much
+            if float(omap.clearance(arc, max_r=clearance_m + 0.1).min()) >= need + sag:
                 fillets[i] = f
                 break
             R *= 0.5

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import ObstacleMap, bearing_range, world_to_walker, wrap_angle
+from .geometry import ObstacleMap, bearing_range, signed_distance, world_to_walker, wrap_angle
 from .global_plan import PlanResult, plan_route
 
 
@@ -86,7 +86,8 @@ class Navigator:
         self.tip_enter = math.radians(tip_enter_deg)
         self.tip_exit = math.radians(tip_exit_deg)
         self.sense_r = sense_radius_m
-        self.avoid_r = avoid_distance_m if avoid_distance_m is not None else self.lim.half_width_m + 0.2
+        self.avoid_r = avoid_distance_m if avoid_distance_m is not None else self.lim.half_width_m + 0.9
+        self.ahead_m = 2.5
         self.off_path = off_path_m
         self.replan_interval = replan_interval_s
         self.t_prev: float | None = None
@@ -172,6 +173,27 @@ class Navigator:
             return True
         return False
 
+    def _path_ahead_blocked(self, ids: np.ndarray, cur_clear: float = math.inf) -> bool:
+        """True if the next ``ahead_m`` of the route come within half-width + 0.05 m of obstacles ``ids``."""
+        hi = min(len(self.path), self.idx + int(self.ahead_m / max(self.spacing, 1e-3)) + 1)
+        seg = self.path[self.idx : hi]
+        if len(seg) == 0:
+            return False
+        # (a walker already closer than that, e.g. starting next to a wall, only needs to not get closer)
+        need = min(self.lim.half_width_m + 0.05, max(0.0, cur_clear - 0.02))
+        for oid in ids.tolist():
+            poly = self.omap.polys[oid]
+            bb = self.omap.bbox[oid]
+            m = (
+                (seg[:, 0] > bb[0] - need)
+                & (seg[:, 0] < bb[2] + need)
+                & (seg[:, 1] > bb[1] - need)
+                & (seg[:, 1] < bb[3] + need)
+            )
+            if m.any() and float(signed_distance(seg[m], poly).min()) < need:
+                return True
+        return False
+
     # -- the virtual sensor -----------------------------------------------------------------------------
     def sense(self, p: np.ndarray, heading: float):
         """Obstacles near the walker: ``(ids (k,), phi (k,) rad, r (k,) m to the surface)``."""
@@ -233,21 +255,37 @@ class Navigator:
         phi = math.atan2(rel[1], rel[0])
         dist_t = math.hypot(rel[0], rel[1])
 
-        # ---- virtual sensor: obstacle in the walking corridor?
+        # ---- virtual sensor: the obstacles near the walker (spatial index only)
         ids, phis, rs = self.sense(p, heading_rad)
+        cur_clear = float(rs.min()) if len(rs) else math.inf
+        if len(ids) and self._path_ahead_blocked(ids, cur_clear):
+            if self._replan(t, p, heading_rad):
+                self._project(p)
+                target, at_end = self._lookahead_point(look)
+                rel = world_to_walker(target, p, heading_rad)
+                phi = math.atan2(rel[1], rel[0])
+                dist_t = math.hypot(rel[0], rel[1])
+                self.avoid_side = 0
+                self.avoid_obstacle = -1
+        # the paper's avoidance: an obstacle in the walking corridor closer than avoid_r, while the route
+        # ahead is blocked (no replan possible): pass it on the easier side, committed until clear
         blocking = -1
+        best_r = math.inf
         for oid, ph, r in zip(ids.tolist(), phis.tolist(), rs.tolist(), strict=True):
             lateral = abs(r * math.sin(ph))
-            if r < self.avoid_r and abs(ph) < math.radians(50) and lateral < lim.half_width_m + 0.05:
-                if blocking < 0 or r < rs[list(ids).index(blocking)]:
-                    blocking = oid
+            if (
+                r < self.avoid_r
+                and abs(ph) < math.radians(60)
+                and lateral < lim.half_width_m + 0.1
+                and r < best_r
+            ):
+                if self._path_ahead_blocked(np.array([oid]), cur_clear):
+                    blocking, best_r = oid, r
         if blocking >= 0:
-            if self.avoid_obstacle != blocking or self.avoid_side == 0:
-                if self.avoid_side == 0:
-                    self.avoid_side = self._easier_side(blocking, p, heading_rad, phi)
-                self.avoid_obstacle = blocking
+            if self.avoid_side == 0:
+                self.avoid_side = self._easier_side(blocking, p, heading_rad, phi)
+            self.avoid_obstacle = blocking
             self.avoid_until = t + 1.0
-            self._replan(t, p, heading_rad)
         elif t > self.avoid_until:
             self.avoid_side = 0
             self.avoid_obstacle = -1
@@ -271,8 +309,8 @@ class Navigator:
         v_des = lim.v_max
         v_des = min(v_des, self._curve_speed())
         if remaining < 1e8:
-            stop_d = max(0.0, remaining - 0.45 * self.tol)
-            v_des = min(v_des, math.sqrt(2.0 * 0.7 * lim.accel * stop_d) + 0.1)
+            stop_d = max(0.0, remaining - 0.5 * self.tol)
+            v_des = min(v_des, max(0.15, math.sqrt(2.0 * 0.7 * lim.accel * stop_d)))
         mode = "walk"
         if abs(phi) > self.fov:
             mode = "turn"
@@ -298,8 +336,10 @@ class Navigator:
         dv = lim.accel * dt
         base = self.v_cmd
         v = min(max(v_des, base - dv), base + dv) if dt > 0 else min(v_des, max(base, v_now))
-        if mode in ("turn_in_place", "done", "stop"):
+        if mode == "turn_in_place":
             v = 0.0
+        elif mode in ("done", "stop"):
+            v = max(0.0, base - dv) if dt > 0 else 0.0
         self.v_cmd = v
         if mode != "turn_in_place":
             w = max(

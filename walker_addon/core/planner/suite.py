@@ -224,8 +224,11 @@ def simulate_unicycle(
     while t < tmax:
         cmd = nav.command(t, x, y, th, v)
         if cmd.done:
-            out["reached"] = True
-            break
+            if not out["reached"]:
+                out["reached"] = True
+                out["time_to_goal_s"] = t
+            if v < 1e-3:
+                break  # keep simulating until the walker has come to rest
         a = (cmd.speed_mps - v) / lag_s
         a = max(-lim.accel * 1.1, min(lim.accel * 1.1, a))
         v = min(lim.v_max, max(0.0, v + a * dt))

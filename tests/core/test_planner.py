@@ -1,0 +1,496 @@
+"""Tests of the navigation layer (walker_addon.core.planner): geometry, global planner, reactive layer."""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time
+
+import numpy as np
+import pytest
+
+from walker_addon.core.planner import (
+    Navigator,
+    ObstacleMap,
+    WalkerLimits,
+    bearing_range,
+    footprint,
+    inflate_convex,
+    inflated_parts,
+    plan_route,
+    point_in_polygon,
+    signed_distance,
+    walker_to_world,
+    world_to_walker,
+)
+from walker_addon.core.planner.geometry import segment_segment_distance
+from walker_addon.core.planner.suite import make_suite, run_suite
+from walker_addon.core.scenario import BoxObstacle, CylinderObstacle, PolygonObstacle, parse_scenario
+
+RNG = np.random.default_rng(1234)
+
+
+def brute_clearance(points: np.ndarray, polys: list[np.ndarray]) -> np.ndarray:
+    """Signed distance to the nearest footprint, by brute force over every polygon."""
+    if not polys:
+        return np.full(len(points), np.inf)
+    return np.min([signed_distance(points, p) for p in polys], axis=0)
+
+
+def dense(path: np.ndarray, step: float = 0.02) -> np.ndarray:
+    out = [path[0:1]]
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        n = max(1, int(math.ceil(np.hypot(*(b - a)) / step)))
+        t = (np.arange(1, n + 1) / n)[:, None]
+        out.append(a + t * (b - a))
+    return np.vstack(out)
+
+
+def length(p: np.ndarray) -> float:
+    return float(np.hypot(*(np.diff(p, axis=0).T)).sum())
+
+
+# ---------------------------------------------------------------------------------------------------------
+# frames
+
+
+def test_frames_round_trip_and_convention():
+    pts = RNG.uniform(-10, 10, (50, 2))
+    for _ in range(10):
+        w = RNG.uniform(-5, 5, 2)
+        h = RNG.uniform(-7, 7)
+        np.testing.assert_allclose(world_to_walker(walker_to_world(pts, w, h), w, h), pts, atol=1e-12)
+        np.testing.assert_allclose(walker_to_world(world_to_walker(pts, w, h), w, h), pts, atol=1e-12)
+    # walker at (1, 2) facing +y: (1, 3) is straight ahead, (0, 2) is on its left, (2, 2) on its right
+    q = world_to_walker(np.array([[1.0, 3.0], [0.0, 2.0], [2.0, 2.0]]), (1.0, 2.0), math.pi / 2)
+    np.testing.assert_allclose(q, [[1, 0], [0, 1], [0, -1]], atol=1e-12)
+    phi, r = bearing_range(np.array([[0.0, 2.0], [1.0, 0.0]]), (1.0, 2.0), math.pi / 2)
+    np.testing.assert_allclose(np.abs(phi), [math.pi / 2, math.pi], atol=1e-12)
+    np.testing.assert_allclose(r, [1.0, 2.0])
+
+
+# ---------------------------------------------------------------------------------------------------------
+# footprints, distances, inflation
+
+
+def test_box_and_cylinder_footprints():
+    box = footprint(BoxObstacle((1.0, 2.0), (4.0, 2.0, 1.0), 90.0))
+    np.testing.assert_allclose(box.min(axis=0), [0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(box.max(axis=0), [2.0, 4.0], atol=1e-12)
+    cyl = footprint(CylinderObstacle((0.0, 0.0), 0.5))
+    ang = np.linspace(0, 2 * math.pi, 400)
+    circle = 0.4999 * np.column_stack([np.cos(ang), np.sin(ang)])
+    assert point_in_polygon(circle, cyl).all()  # circumscribed: conservative
+    assert np.hypot(*cyl.T).max() < 0.5 / math.cos(math.pi / 16) + 1e-12
+    concave = footprint(PolygonObstacle(((0, 0), (0, 2), (2, 2), (2, 0), (1, 1))))  # clockwise input
+    assert concave.shape == (5, 2)
+    assert point_in_polygon(np.array([[1.0, 1.5]]), concave)[0]
+    assert not point_in_polygon(np.array([[1.0, 0.5]]), concave)[0]  # in the notch
+
+
+def test_signed_distance_to_surfaces():
+    sq = footprint(BoxObstacle((0.0, 0.0), (2.0, 2.0, 1.0)))
+    d = signed_distance(np.array([[3.0, 0.0], [0.0, 0.0], [2.0, 2.0], [0.5, 0.0], [1.0, 0.3]]), sq)
+    np.testing.assert_allclose(d, [2.0, -1.0, math.sqrt(2.0), -0.5, 0.0], atol=1e-12)
+    # a cylinder's distance is measured to its surface, not its centre
+    omap = ObstacleMap([CylinderObstacle((5.0, 0.0), 1.0)])
+    ids, dist, closest = omap.distances((2.0, 0.0), 3.0)
+    assert list(ids) == [0]
+    assert abs(dist[0] - 2.0) < 0.025
+    assert abs(closest[0][0] - 4.0) < 0.025
+
+
+def test_map_clearance_matches_brute_force_and_index_is_complete():
+    obs = [
+        BoxObstacle(
+            tuple(RNG.uniform(-8, 8, 2)), (RNG.uniform(0.2, 5), RNG.uniform(0.2, 2), 1), RNG.uniform(0, 180)
+        )
+        for _ in range(25)
+    ] + [CylinderObstacle(tuple(RNG.uniform(-8, 8, 2)), RNG.uniform(0.2, 1.0)) for _ in range(15)]
+    obs.append(PolygonObstacle(((0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3))))  # a U
+    omap = ObstacleMap(obs, cell_size=1.0)
+    pts = RNG.uniform(-10, 10, (3000, 2))
+    ref = brute_clearance(pts, omap.polys)
+    got = omap.clearance(pts, max_r=1.0)
+    outside = ref > 0
+    np.testing.assert_allclose(got[outside], np.minimum(ref[outside], 1.0), atol=1e-9)
+    assert (got[~outside] <= 0).all()  # inside (overlapping obstacles: the depth is not defined)
+    for p in pts[:200]:
+        near = set(omap.near(p, 1.5).tolist())
+        truly = {i for i, poly in enumerate(omap.polys) if signed_distance(p[None], poly)[0] <= 1.5}
+        assert truly <= near
+    # segment queries agree with brute force
+    for _ in range(300):
+        a, b = RNG.uniform(-10, 10, (2, 2))
+        r = 0.4
+        brute = min(
+            float(segment_segment_distance(a, b, poly, np.roll(poly, -1, axis=0)).min())
+            for poly in omap.polys
+        )
+        assert omap.segment_clear(a, b, r) == (brute >= r)
+
+
+def test_inflation_convex_and_concave():
+    r = 0.4
+    box = footprint(BoxObstacle((0.0, 0.0), (2.0, 1.0, 1.0), 30.0))
+    inf = inflate_convex(box, r)
+    pts = RNG.uniform(-3, 3, (4000, 2))
+    sd = signed_distance(pts, box)
+    inside = point_in_polygon(pts, inf)
+    assert inside[sd < r - 1e-9].all()  # contains the Minkowski sum
+    assert not inside[sd > r / math.cos(math.radians(15)) + 1e-9].any()  # and is tight
+    u = footprint(PolygonObstacle(((0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3))))
+    parts = inflated_parts(u, r)
+    pts = RNG.uniform(-1, 4, (4000, 2))
+    sd = signed_distance(pts, u)
+    covered = np.zeros(len(pts), dtype=bool)
+    for part in parts:
+        covered |= point_in_polygon(pts, part)
+    assert covered[sd < r - 1e-9].all()
+    assert not covered[sd > r * 1.04].any()
+
+
+# ---------------------------------------------------------------------------------------------------------
+# the global planner
+
+
+def _reference_shortest(start, goal, polys, r) -> float:
+    """Independent brute force: full visibility graph over nodes every 5 deg on the r-offset of every
+    vertex, exact segment-edge distances, Dijkstra."""
+    nodes = [np.asarray(start, float), np.asarray(goal, float)]
+    step = 11.25
+    rr = r * 1.0005 / math.cos(math.radians(step / 2))
+    for poly in polys:
+        for i, v in enumerate(poly):
+            e_in, e_out = v - poly[i - 1], poly[(i + 1) % len(poly)] - v
+            a0 = math.degrees(math.atan2(-e_in[0], e_in[1]))  # outward normal of the incoming edge
+            turn = math.degrees(
+                math.atan2(e_in[0] * e_out[1] - e_in[1] * e_out[0], float(np.dot(e_in, e_out)))
+            )
+            if turn <= 0:
+                continue  # reflex vertex: shortest paths never bend there
+            for a in np.radians(a0 + np.arange(0.0, turn + step, step)):
+                nodes.append(v + rr * np.array([math.cos(a), math.sin(a)]))
+    P = np.array(nodes)
+    P = P[(brute_clearance(P, polys) >= r) | (np.arange(len(P)) < 2)]
+    ea = np.concatenate(polys)
+    eb = np.concatenate([np.roll(p, -1, axis=0) for p in polys])
+    n = len(P)
+    iu, ju = np.triu_indices(n, 1)
+    vis = np.ones(len(iu), dtype=bool)
+    for k in range(0, len(iu), 20000):
+        sl = slice(k, k + 20000)
+        d = segment_segment_distance(
+            P[iu[sl], None, :], P[ju[sl], None, :], ea[None, :, :], eb[None, :, :]
+        ).min(axis=1)
+        vis[sl] = d >= r - 1e-9
+    adj: list[list[tuple[int, float]]] = [[] for _ in range(n)]
+    for i, j in zip(iu[vis].tolist(), ju[vis].tolist(), strict=True):
+        w = float(np.hypot(*(P[i] - P[j])))
+        adj[i].append((j, w))
+        adj[j].append((i, w))
+    dist = [math.inf] * n
+    dist[0] = 0.0
+    heap = [(0.0, 0)]
+    while heap:
+        d0, u = heapq.heappop(heap)
+        if u == 1:
+            return d0
+        if d0 > dist[u]:
+            continue
+        for v, w in adj[u]:
+            if d0 + w < dist[v]:
+                dist[v] = d0 + w
+                heapq.heappush(heap, (d0 + w, v))
+    return math.inf
+
+
+def _random_scene(rng, n):
+    obs = []
+    while len(obs) < n:
+        c = (float(rng.uniform(1.5, 8.5)), float(rng.uniform(-3, 3)))
+        if rng.random() < 0.5:
+            obs.append(CylinderObstacle(c, float(rng.uniform(0.2, 0.6))))
+        else:
+            obs.append(BoxObstacle(c, (float(rng.uniform(0.3, 1.5)), float(rng.uniform(0.3, 1.5)), 1.0),
+                                   float(rng.uniform(0, 180))))  # fmt: skip
+    return obs
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_planned_path_is_collision_free_and_near_shortest(seed):
+    rng = np.random.default_rng(seed)
+    obs = _random_scene(rng, int(rng.integers(6, 12)))
+    omap = ObstacleMap(obs)
+    start, goal = (0.0, 0.0), (10.0, float(rng.uniform(-2, 2)))
+    if brute_clearance(np.array([start, goal]), omap.polys).min() < 0.45:
+        pytest.skip("start or goal inside the margin for this seed")
+    r = 0.4
+    res = plan_route(start, 0.0, goal, [], omap, r)
+    ref = _reference_shortest(start, goal, omap.polys, r)
+    if not math.isfinite(ref):
+        assert not res.ok
+        return
+    assert res.ok, res.message
+    np.testing.assert_allclose(res.path[0], start)
+    assert np.hypot(*(res.path[-1] - np.array(goal))) < 1e-9
+    assert np.hypot(*np.diff(res.path, axis=0).T).max() <= 0.15 + 1e-9
+    cl = brute_clearance(dense(res.path), omap.polys)
+    assert cl.min() >= r - 1e-6  # the smoothed path stays off the inflated map
+    assert res.length_m <= 1.15 * ref
+    assert length(res.corners) >= ref * 0.995  # not shorter than the true shortest: nothing was cut
+
+
+def test_walls_u_trap_and_close_obstacles():
+    r = 0.4
+    cases = [
+        ([BoxObstacle((4.0, 0.3), (0.3, 6.0, 1.0))], (8.0, 0.0)),  # a 6 m wall
+        (  # a U open towards the walker, goal behind it
+            [
+                BoxObstacle((4.5, 0.0), (0.25, 3.25, 1.0)),
+                BoxObstacle((3.5, 1.5), (2.0, 0.25, 1.0)),
+                BoxObstacle((3.5, -1.5), (2.0, 0.25, 1.0)),
+            ],
+            (8.0, 0.0),
+        ),
+        (
+            [
+                PolygonObstacle(
+                    ((2, -2), (5, -2), (5, 2), (2, 2), (2, 1.6), (4.6, 1.6), (4.6, -1.6), (2, -1.6))
+                )
+            ],
+            (8.0, 0.0),
+        ),  # fmt: skip
+        ([CylinderObstacle((0.9, 0.0), 0.4)], (6.0, 0.0)),  # 0.5 m from the start (inside the margin+extra)
+        ([CylinderObstacle((6.9, 0.0), 0.4)], (6.0, 0.0)),  # 0.5 m from the goal
+    ]
+    for obs, goal in cases:
+        omap = ObstacleMap(obs)
+        res = plan_route((0.0, 0.0), 0.0, goal, [], omap, r)
+        assert res.ok, res.message
+        cl = brute_clearance(dense(res.path), omap.polys)
+        c_start = brute_clearance(np.zeros((1, 2)), omap.polys)[0]
+        assert cl.min() >= min(r, c_start) - 1e-6
+        assert np.hypot(*(res.path[-1] - np.array(goal))) <= 0.5
+        ref = _reference_shortest((0.0, 0.0), goal, omap.polys, min(r, c_start) - 1e-3)
+        assert res.length_m <= 1.15 * ref
+
+
+def test_start_inside_margin_still_plans():
+    omap = ObstacleMap([BoxObstacle((0.0, 0.45), (4.0, 0.5, 1.0))])  # surface 0.2 m from the start
+    res = plan_route((0.0, 0.0), 0.0, (0.0, -5.0), [], omap, 0.4)
+    assert res.ok, res.message
+    cl = brute_clearance(dense(res.path), omap.polys)
+    assert cl.min() >= 0.2 - 1e-6
+    assert cl[-1] >= 0.4  # it leaves the margin
+
+
+def test_waypoints_visited_in_order():
+    omap = ObstacleMap([BoxObstacle((3.0, 3.0), (1.0, 1.0, 1.0))])
+    wps = [(5.0, 0.0), (5.0, 5.0), (0.0, 5.0)]
+    res = plan_route((0.0, 0.0), 0.0, (2.0, 2.0) if False else (0.0, 8.0), wps, omap, 0.4, tolerance_m=0.5)
+    assert res.ok
+    assert res.target_index == sorted(res.target_index)
+    for w, i in zip(wps, res.target_index, strict=False):
+        assert np.hypot(*(res.path[i] - np.array(w))) < 0.25
+    # nearest approach to each waypoint happens in the given order
+    d = [np.hypot(*(res.path - np.array(w)).T) for w in wps]
+    firsts = [int(np.nonzero(x < 0.3)[0][0]) for x in d]
+    assert firsts == sorted(firsts)
+
+
+def _ring(center, radius, n, size):
+    return [
+        BoxObstacle((center[0] + radius * math.cos(a), center[1] + radius * math.sin(a)), (size, size, 1.0),
+                    math.degrees(a))
+        for a in np.linspace(0, 2 * math.pi, n, endpoint=False)
+    ]  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "obs,start,goal,wps,expect",
+    [
+        (
+            [BoxObstacle((6.0, 0.0), (2.0, 2.0, 1.0))],
+            (0, 0),
+            (6.0, 0.0),
+            [],
+            "goal (6.00, 0.00) is inside obstacles[0]",
+        ),
+        (_ring((8.0, 0.0), 2.0, 12, 1.0), (0, 0), (8.0, 0.0), [], "goal (8.00, 0.00) is enclosed"),
+        (
+            [CylinderObstacle((0.0, 0.1), 0.5)],
+            (0, 0),
+            (8.0, 0.0),
+            [],
+            "start (0.00, 0.00) is inside obstacles[0]",
+        ),
+        (_ring((0.0, 0.0), 1.5, 10, 0.9), (0, 0), (8.0, 0.0), [], "start (0.00, 0.00) is enclosed"),
+        (
+            _ring((4.0, 4.0), 2.0, 12, 1.0),
+            (0, 0),
+            (8.0, 0.0),
+            [(4.0, 4.0)],
+            "waypoint 0 (4.00, 4.00) unreachable",
+        ),
+        (
+            [CylinderObstacle((4.0, 2.0), 0.6)],
+            (0, 0),
+            (8.0, 0.0),
+            [(4.0, 2.0)],
+            "waypoint 0 (4.00, 2.00) is inside",
+        ),
+    ],
+)
+def test_unreachable_detected_fast(obs, start, goal, wps, expect):
+    obs = list(obs) + _random_scene(np.random.default_rng(5), 0)
+    t0 = time.perf_counter()
+    res = plan_route(start, 0.0, goal, wps, obs, 0.4)
+    dt = time.perf_counter() - t0
+    assert not res.ok and res.status == "unreachable"
+    assert expect in res.message
+    assert dt < 1.0
+    assert len(res.path) == 0
+
+
+def test_enclosed_goal_among_many_obstacles_is_fast():
+    rng = np.random.default_rng(3)
+    obs = [
+        CylinderObstacle((float(rng.uniform(-30, 30)), float(rng.uniform(-30, 30))), 0.3) for _ in range(300)
+    ]
+    obs = [o for o in obs if np.hypot(o.center[0] - 10, o.center[1] - 10) > 3.5 and np.hypot(*o.center) > 1.5]
+    obs += _ring((10.0, 10.0), 2.0, 12, 1.0)
+    t0 = time.perf_counter()
+    res = plan_route((0, 0), 0.0, (10.0, 10.0), [], obs, 0.4)
+    assert not res.ok and "enclosed" in res.message
+    assert time.perf_counter() - t0 < 1.0
+
+
+# ---------------------------------------------------------------------------------------------------------
+# the reactive layer
+
+
+def _unicycle_run(nav: Navigator, omap: ObstacleMap, pose, lim: WalkerLimits, t_max=40.0, dt=0.05, lag=0.25):
+    x, y, th = pose
+    v = w = 0.0
+    log = []
+    t = 0.0
+    while t < t_max:
+        cmd = nav.command(t, x, y, th, v)
+        log.append((t, v, cmd))
+        if cmd.done and v < 1e-3:
+            break
+        a = max(-lim.accel * 1.1, min(lim.accel * 1.1, (cmd.speed_mps - v) / lag))
+        v = min(lim.v_max, max(0.0, v + a * dt))
+        w += (cmd.yaw_rate_rps - w) * min(1.0, dt / lag)
+        wm = lim.yaw_rate_turn_max if v < 0.05 else min(lim.yaw_rate_walk_max, v / lim.turn_radius_m) * 1.05
+        w = max(-wm, min(wm, w))
+        x += v * math.cos(th) * dt
+        y += v * math.sin(th) * dt
+        th += w * dt
+        t += dt
+        if omap.n:
+            assert omap.clearance(np.array([[x, y]]), 1.0)[0] >= lim.half_width_m, "collision"
+    return log, (x, y, th)
+
+
+def test_navigator_limits_and_turn_in_place_for_a_goal_behind():
+    lim = WalkerLimits()
+    omap = ObstacleMap([])
+    goal = (-5.0, 0.5)
+    res = plan_route((0, 0), 0.0, goal, [], omap, 0.4)
+    nav = Navigator(res, goal, 0.5, omap, lim)
+    first = nav.command(0.0, 0.0, 0.0, 0.0, 0.0)
+    assert first.mode == "turn_in_place" and first.speed_mps == 0.0 and 0 < abs(first.yaw_rate_rps) <= 1.2
+    log, end = _unicycle_run(Navigator(res, goal, 0.5, omap, lim), omap, (0.0, 0.0, 0.0), lim)
+    assert log[-1][2].done
+    assert np.hypot(end[0] - goal[0], end[1] - goal[1]) <= 0.5
+    prev = 0.0
+    for k, (_t, v_now, cmd) in enumerate(log):
+        assert 0.0 <= cmd.speed_mps <= lim.v_max
+        if k:
+            assert abs(cmd.speed_mps - prev) <= lim.accel * 0.05 + 1e-9
+        prev = cmd.speed_mps
+        if cmd.mode == "turn_in_place":
+            assert cmd.speed_mps == 0.0 and abs(cmd.yaw_rate_rps) <= lim.yaw_rate_turn_max + 1e-12
+        else:
+            assert abs(cmd.yaw_rate_rps) <= min(lim.yaw_rate_walk_max, v_now / lim.turn_radius_m) + 1e-9
+    # the 180 deg turn took place on the spot (no big arc): the walked path is about the straight distance
+    assert sum(1 for _, _, c in log if c.mode == "turn_in_place") > 10
+
+
+def test_avoidance_commits_to_one_side_and_replans():
+    """The plan ignores an obstacle (as if it had just appeared): the sensor finds it, the walker avoids it
+    on one side without switching, replans, and reaches the goal without touching it."""
+    lim = WalkerLimits()
+    empty = ObstacleMap([])
+    res = plan_route((0, 0), 0.0, (8.0, 0.0), [], empty, 0.4)
+    omap = ObstacleMap([CylinderObstacle((3.5, 0.05), 0.5)])
+    nav = Navigator(res, (8.0, 0.0), 0.5, omap, lim, replan_interval_s=0.5)
+    log, end = _unicycle_run(nav, omap, (0.0, 0.0, 0.0), lim)
+    assert log[-1][2].done
+    sides = [c.yaw_rate_rps for _, _, c in log if c.mode == "avoid" and abs(c.yaw_rate_rps) > 1e-6]
+    assert nav.n_replans >= 1
+    if sides:
+        assert all(s > 0 for s in sides) or all(s < 0 for s in sides)
+
+
+def test_navigator_cost_uses_only_the_local_index():
+    """The per-step work touches only nearby obstacles: a map with 2000 far obstacles gives the same
+    commands as the map with only the near ones."""
+    near = [CylinderObstacle((3.0, 1.0), 0.5)]
+    far = [CylinderObstacle((100.0 + 3 * (i % 40), 100.0 + 3 * (i // 40)), 0.5) for i in range(2000)]
+    lim = WalkerLimits()
+    cmds = []
+    for obs in (near, near + far):
+        omap = ObstacleMap(obs)
+        res = plan_route((0, 0), 0.0, (7.0, 0.0), [], omap, 0.4)
+        nav = Navigator(res, (7.0, 0.0), 0.5, omap, lim)
+        log, _ = _unicycle_run(nav, omap, (0.0, 0.0, 0.0), lim, t_max=5.0)
+        cmds.append([(c.speed_mps, c.yaw_rate_rps) for _, _, c in log])
+    np.testing.assert_allclose(cmds[0], cmds[1], atol=1e-9)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# the closed-loop suite
+
+
+def test_suite_entries_are_valid_scenarios():
+    suite = make_suite()
+    cats = {e["category"] for e in suite}
+    assert {
+        "bearing",
+        "single_obstacle",
+        "wall",
+        "near_start",
+        "near_goal",
+        "random",
+        "u_trap",
+        "unreachable",
+    } <= cats
+    for e in suite:
+        parse_scenario(e["scenario"])  # the contract's format, accepted by the scenario parser
+    bearings = sorted(
+        round(
+            math.degrees(
+                math.atan2(e["scenario"]["goal"]["position"][1], e["scenario"]["goal"]["position"][0])
+            )
+        )
+        for e in suite
+        if e["category"] == "bearing"
+    )
+    assert bearings[0] <= -150 and bearings[-1] == 180 and 0 in bearings
+
+
+def test_closed_loop_unicycle_suite():
+    res = run_suite()
+    feas = [r for r in res if r["feasible"]]
+    infeas = [r for r in res if not r["feasible"]]
+    reached = [r for r in feas if r["reached"] and not r["collided"]]
+    assert len(reached) >= 0.98 * len(feas), [r["name"] for r in feas if r not in reached]
+    assert not any(r["collided"] for r in feas)
+    for r in reached:
+        assert r["ratio"] <= 1.15, (r["name"], r["ratio"])
+        assert r.get("waypoints_in_order", True)
+    for r in infeas:
+        assert not r["plan_ok"] and r["plan_time_s"] < 1.0, r["name"]

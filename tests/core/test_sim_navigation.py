@@ -1,0 +1,65 @@
+"""The simulation's use of the planner: unreachable goals are found before walking."""
+
+import time
+
+import pytest
+
+from walker_addon.core.scenario import parse_scenario
+from walker_addon.core.simulation import Simulation, simulate
+
+RING = [
+    {"shape": "box", "center": [6.0 + dx, dy], "size": [0.4 if dx else 3.0, 3.0 if dx else 0.4, 1.0]}
+    for dx, dy in ((0.0, 1.5), (0.0, -1.5), (1.5, 0.0), (-1.5, 0.0))
+]
+
+
+@pytest.mark.parametrize(
+    "doc, needle",
+    [
+        (
+            {
+                "goal": {"position": [5.0, 0.0]},
+                "obstacles": [{"shape": "box", "center": [5, 0], "size": [2, 2, 1]}],
+            },
+            "inside",
+        ),
+        ({"goal": {"position": [6.0, 0.0]}, "obstacles": RING}, "enclosed"),
+        (
+            {
+                "goal": {"position": [6.0, 0.0]},
+                "obstacles": [{"shape": "cylinder", "center": [0, 0], "radius": 1.0}],
+            },
+            "start",
+        ),
+    ],
+)
+def test_unreachable_reported_before_walking(doc, needle):
+    sc = parse_scenario({"version": 1, **doc})
+    t0 = time.perf_counter()
+    sim = Simulation(sc)
+    elapsed = time.perf_counter() - t0
+    assert elapsed < 1.0
+    res = simulate(sc)
+    s = res.summary
+    assert s["status"] == "unreachable" and not s["reached_goal"] and s["sim_steps"] == 0
+    assert needle in s["message"], s["message"]
+    assert sim.done and sim.status == "unreachable"
+
+
+def test_plan_goes_around_an_obstacle_on_the_line():
+    sc = parse_scenario(
+        {
+            "version": 1,
+            "goal": {"position": [8.0, 0.0]},
+            "obstacles": [{"shape": "box", "center": [4, 0], "size": [1, 2, 1]}],
+            "max_time_s": 0.1,
+        }
+    )
+    sim = Simulation(sc)
+    plan = sim.plan
+    assert len(plan) > 2
+    # every plan point keeps the walker's half-width from the box
+    import numpy as np
+
+    inside = (np.abs(plan[:, 0] - 4) < 0.5 + 0.2) & (np.abs(plan[:, 1]) < 1.0 + 0.2)
+    assert not inside.any()

@@ -127,12 +127,16 @@ class ServoGains:
     kv: float  # N*m*s/rad
 
 
+HIP_KP = 2.0  # times m g l, per radian
+KNEE_KP = 2.0
+
+
 def servo_gains(body: Body) -> dict[str, ServoGains]:
     """Joint servo gains scaled by the body's weight times leg length (so every size behaves alike)."""
     mgl = body.mass * 9.81 * body.leg_length
     rel = {
-        "hip": (1.2, 0.06),
-        "knee": (1.2, 0.05),
+        "hip": (HIP_KP, 0.06),
+        "knee": (KNEE_KP, 0.05),
         "ankle": (0.8, 0.04),
         "shoulder": (0.08, 0.08),
         "elbow": (0.05, 0.08),

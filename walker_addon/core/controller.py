@@ -23,6 +23,7 @@ import math
 from dataclasses import dataclass
 
 from .anthropometry import Body
+from .character import servo_gains
 from .gait import StepPlan, interpolate_keys, min_jerk, step_plan, swing_keys
 from .ik import Mat3, leg_ik, matmul, matvec, rot_y, rot_z, transpose
 
@@ -33,6 +34,33 @@ LATERAL_MARGIN = 0.3  # leg lengths: capture-point offset of the lateral foot pl
 COP_FORWARD = 0.03  # m ahead of the ankle: nominal centre of pressure in single support
 PUSH_OFF = 0.08  # m: trailing foot's centre of pressure ahead of its ankle in double support
 MIN_STEP_WIDTH = 0.03  # m between the ankle lines: feet may come close (a balance step), never cross
+
+
+PLACEMENT = 1  # 0: capture point, 1: Raibert
+K_HALF = 0.5
+K_V = 0.15
+LAT_W = 1.0
+K_LAT = 0.3
+SWING_FF = 1.0
+YAW_KD = 0.3
+TRAIL_STIFF = 1.0
+MEASURED_FOOT_YAW = 1  # share of the swing leg's velocity feed-forward
+TORSO_DAMPING = 0.9  # damping ratio of the trunk's attitude servo through the stance hip
+
+
+def rotvec(wx: float, wy: float, wz: float) -> Mat3:
+    """Rotation matrix of a rotation vector (Rodrigues)."""
+    th = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if th < 1e-12:
+        return ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    x, y, z = wx / th, wy / th, wz / th
+    c, s = math.cos(th), math.sin(th)
+    C = 1.0 - c
+    return (
+        (c + x * x * C, x * y * C - z * s, x * z * C + y * s),
+        (y * x * C + z * s, c + y * y * C, y * z * C - x * s),
+        (z * x * C - y * s, z * y * C + x * s, c + z * z * C),
+    )
 
 
 def wrap(a: float) -> float:
@@ -57,6 +85,7 @@ class Measured:
     contact: dict[str, bool]
     joint_q: dict[str, float]  # ankle joint angles (qpos convention) by joint name
     joint_qd: dict[str, float]
+    torso_angvel: tuple[float, float, float] = (0.0, 0.0, 0.0)  # world frame, rad/s
 
 
 @dataclass
@@ -100,6 +129,21 @@ class WalkController:
         ankle_kv: float,
     ):
         self.b = body
+        g = servo_gains(body)["hip"]
+        self.hip_kp, self.hip_kv = g.kp, g.kv
+        gk = servo_gains(body)["knee"]
+        self.knee_kp, self.knee_kv = gk.kp, gk.kv
+        ga = servo_gains(body)["ankle"]
+        self.sw_kp = (g.kp, g.kp, g.kp, gk.kp, ga.kp, ga.kp)
+        self.sw_kv = (g.kv, g.kv, g.kv, gk.kv, ga.kv, ga.kv)
+        th, sh = body.thigh, body.shank
+        i_knee = sh.mass * (sh.com * sh.length) ** 2 + body.foot_mass * sh.length**2
+        i_hip = th.mass * (th.com * th.length) ** 2 + (sh.mass + body.foot_mass) * (th.length + 0.5 * sh.length) ** 2
+        self.sw_inertia = (0.2 * i_hip, i_hip, i_hip, i_knee, 0.0, 0.0)
+        upper = body.mass * 0.6
+        i_trunk = upper * (0.3 * body.height / 1.75) ** 2
+        # attitude damping through the stance hip: a target tilt against the trunk's angular velocity
+        self.torso_kd = 2.0 * TORSO_DAMPING * math.sqrt(g.kp * i_trunk) / g.kp
         self.ankle_kp, self.ankle_kv = ankle_kp, ankle_kv
         self.start_xy = (0.5 * (ankle_xy["l"][0] + ankle_xy["r"][0]), 0.5 * (ankle_xy["l"][1] + ankle_xy["r"][1]))
         self.style = style
@@ -125,7 +169,35 @@ class WalkController:
     def _heading_frame(self, yaw: float):
         return math.cos(yaw), math.sin(yaw)
 
-    def _place_swing(self, m: Measured, sw: str, st: str, t_left: float, plan: StepPlan) -> tuple[float, float]:
+    def _place_swing(self, m, sw, st, t_left, plan):
+        if PLACEMENT == 1:
+            return self._place_raibert(m, sw, st, t_left, plan)
+        return self._place_dcm(m, sw, st, t_left, plan)
+
+    def _place_raibert(self, m: Measured, sw: str, st: str, t_left: float, plan: StepPlan) -> tuple[float, float]:
+        """Raibert-style placement: the centre of mass at touch-down, plus half the next stance's travel,
+        plus velocity-error feedback; laterally the half step width plus sway-velocity feedback."""
+        yaw = self.heading + 0.5 * self.cmd.yaw_rate_rps * plan.step_time_s
+        c, s = math.cos(yaw), math.sin(yaw)
+        vx, vy = m.com_vel[0], m.com_vel[1]
+        vf, vl = c * vx + s * vy, -s * vx + c * vy
+        tl = max(0.0, t_left)
+        cx, cy = m.com[0] + vx * tl, m.com[1] + vy * tl
+        side = 1.0 if sw == "l" else -1.0
+        fx = K_HALF * vf * plan.step_time_s + K_V * (vf - self.speed)
+        w0 = 0.5 * LAT_W * self.width
+        vy0 = w0 * self.omega * math.tanh(0.5 * self.omega * plan.step_time_s)  # sway speed of a steady gait
+        fy = side * w0 + K_LAT * (vl - side * vy0)
+        tx, ty = cx + c * fx - s * fy, cy + s * fx + c * fy
+        p = self.feet[st].planted_xy
+        dx, dy = tx - p[0], ty - p[1]
+        fx, fy = c * dx + s * dy, -s * dx + c * dy
+        fx = min(0.9 * self.L, max(-0.5 * self.L, fx))
+        lat = min(0.5 * self.L, max(MIN_STEP_WIDTH, side * fy))
+        fy = side * lat
+        return p[0] + c * fx - s * fy, p[1] + s * fx + c * fy
+
+    def _place_dcm(self, m: Measured, sw: str, st: str, t_left: float, plan: StepPlan) -> tuple[float, float]:
         """Where the swing foot must land: predicted capture point at touch-down less the steady offset."""
         w = self.omega
         cx, cy = m.com[0], m.com[1]
@@ -165,15 +237,15 @@ class WalkController:
         a = m.ankle_pos[side]
         rt = transpose(R_d)
         a_rel = matvec(rt, (a[0] - hip_w[0], a[1] - hip_w[1], a[2] - hip_w[2]))
-        foot_rot = matmul(rt, rot_z(self.feet[side].planted_yaw))
+        foot_rot = matmul(rt, rot_z(m.foot_yaw[side] if MEASURED_FOOT_YAW else self.feet[side].planted_yaw))
         return leg_ik(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, side).angles
 
-    def _swing_angles(self, m: Measured, side: str, target, yaw: float):
+    def _swing_angles(self, m: Measured, side: str, target, yaw: float, shift=(0.0, 0.0)):
         R = m.pelvis_rot
         hip_off = (0.0, (1.0 if side == "l" else -1.0) * self.b.hip_half_width, 0.0)
         ho = matvec(R, hip_off)
         p = m.pelvis_pos
-        hip_w = (p[0] + ho[0], p[1] + ho[1], p[2] + ho[2])
+        hip_w = (p[0] + ho[0] + shift[0], p[1] + ho[1] + shift[1], p[2] + ho[2])
         rt = transpose(R)
         a_rel = matvec(rt, (target[0] - hip_w[0], target[1] - hip_w[1], target[2] - hip_w[2]))
         foot_rot = matmul(rt, rot_z(yaw))
@@ -287,6 +359,9 @@ class WalkController:
                 push = self.b.mass * G * max(0.0, min(0.15, PUSH_OFF + 0.1 * (self.speed - vf)))
                 push *= min(1.0, self.speed / 0.5)
                 a_tr = list(legs[sw])
+                # the trailing leg yields: it is unloading, and a stretched strut would push the body on
+                for i, jn in ((0, f"hip_{sw}_yaw"), (1, f"hip_{sw}_roll"), (2, f"hip_{sw}_pitch"), (3, f"knee_{sw}")):
+                    a_tr[i] = m.joint_q[jn] + TRAIL_STIFF * (a_tr[i] - m.joint_q[jn])
                 jp = f"ankle_{sw}_pitch"
                 a_tr[4] = m.joint_q[jp] + (-push + self.ankle_kv * m.joint_qd[jp]) / self.ankle_kp
                 legs[sw] = tuple(a_tr)
@@ -306,7 +381,15 @@ class WalkController:
                 if u >= 1.0:
                     z -= 0.01  # reach for the ground if it is late
                 yaw = f.lift_yaw + wrap(f.target_yaw - f.lift_yaw) * min(1.0, u * 1.3)
-                a_st = list(self._stance_angles(m, st, pelvis_t, R_d))
+                w = m.torso_angvel
+                kd = self.torso_kd
+                R_t = matmul(rotvec(-kd * w[0], -kd * w[1], -YAW_KD * kd * w[2]), R_d)
+                a_st = list(self._stance_angles(m, st, pelvis_t, R_t))
+                # the trunk's damping replaces the stance hip's joint damping
+                r = self.hip_kv / self.hip_kp
+                a_st[0] += YAW_KD * r * m.joint_qd[f"hip_{st}_yaw"]
+                a_st[1] += r * m.joint_qd[f"hip_{st}_roll"]
+                a_st[2] += r * m.joint_qd[f"hip_{st}_pitch"]
                 # stance ankle: centre-of-pressure control (ankle strategy), as a torque set point
                 vf = c * m.com_vel[0] + s * m.com_vel[1]
                 vl = -s * m.com_vel[0] + c * m.com_vel[1]
@@ -322,7 +405,26 @@ class WalkController:
                 a_st[4] = m.joint_q[jp] + (tau_pitch + kv * m.joint_qd[jp]) / kp
                 a_st[5] = m.joint_q[jr] + (tau_roll + kv * m.joint_qd[jr]) / kp
                 legs[st] = tuple(a_st)
-                legs[sw] = self._swing_angles(m, sw, (x, y, z), yaw)
+                a_sw = self._swing_angles(m, sw, (x, y, z), yaw)
+                # feed-forward through the position servo: target + (kv qd_des + I qdd_des) / kp, the
+                # desired joint velocity and acceleration from the trajectory a tick either side (the
+                # hip moving on with the centre of mass)
+                h = dt
+                du = h / t_swing
+                v = m.com_vel
+                if 0.0 < u < 1.0:
+                    xp, yp, zp = interpolate_keys(keys, u + du)
+                    xm, ym, zm = interpolate_keys(keys, u - du)
+                    ap = self._swing_angles(m, sw, (xp, yp, zp), yaw, (v[0] * h, v[1] * h))
+                    am = self._swing_angles(m, sw, (xm, ym, zm), yaw, (-v[0] * h, -v[1] * h))
+                    out = []
+                    for i in range(6):
+                        qd = (ap[i] - am[i]) / (2.0 * h)
+                        qdd = (ap[i] - 2.0 * a_sw[i] + am[i]) / (h * h)
+                        out.append(a_sw[i] + SWING_FF * (self.sw_kv[i] * qd + self.sw_inertia[i] * qdd) / self.sw_kp[i])
+                    legs[sw] = tuple(out)
+                else:
+                    legs[sw] = a_sw
 
         q: dict[str, float] = {}
         for side in "lr":

@@ -19,6 +19,7 @@ FROUDE_PREFERRED = 0.18
 STEP_LEN_PREFERRED = 0.76  # leg lengths, at the preferred Froude number
 MIN_STEP_TIME_S = 0.45
 MAX_STEP_TIME_S = 0.75
+HORIZONTAL_END = 0.8  # swing fraction by which the foot has come forward (it then sets down)
 
 
 @dataclass(frozen=True)
@@ -60,7 +61,7 @@ def swing_keys(lift_xy, land_xy, lift_z: float, land_z: float, clearance: float)
     out = []
     for k, h in ((0, 0.0), (1, 0.75), (2, 1.0), (3, 0.6), (4, 0.0)):
         u = k / 4.0
-        s = min_jerk(u)
+        s = min_jerk(u / HORIZONTAL_END)
         x = lift_xy[0] + (land_xy[0] - lift_xy[0]) * s
         y = lift_xy[1] + (land_xy[1] - lift_xy[1]) * s
         z = lift_z + (land_z - lift_z) * s + clearance * h

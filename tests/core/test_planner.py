@@ -435,6 +435,38 @@ def test_avoidance_commits_to_one_side_and_replans():
         assert all(s > 0 for s in sides) or all(s < 0 for s in sides)
 
 
+@pytest.mark.parametrize("y_obs", [-0.3, 0.0, 0.05, 0.3])
+def test_reactive_avoidance_alone_commits_to_a_side(y_obs):
+    """The paper's reactive layer on its own (no replanning): an unplanned obstacle on the line is avoided
+    on the easier side, the committed side never flips, and the walker reaches the goal without touching
+    it (the collision check is inside the unicycle loop)."""
+    lim = WalkerLimits()
+    res = plan_route((0, 0), 0.0, (8.0, 0.0), [], ObstacleMap([]), 0.4)
+    omap = ObstacleMap([CylinderObstacle((3.5, y_obs), 0.4)])
+
+    class Recording(Navigator):
+        def command(self, *a, **k):
+            out = super().command(*a, **k)
+            sides.append(self.avoid_side)
+            poses.append(a[1:3])
+            return out
+
+    sides: list[int] = []
+    poses: list[tuple[float, float]] = []
+    nav = Recording(res, (8.0, 0.0), 0.5, omap, lim, replan=False)
+    log, _ = _unicycle_run(nav, omap, (0.0, 0.0, 0.0), lim)
+    assert log[-1][2].done
+    committed = {s for s in sides if s != 0}
+    assert len(committed) == 1, "the obstacle was never sensed, or the side flipped"
+    flips = sum(1 for a, b in zip(sides[:-1], sides[1:], strict=True) if a != b)
+    assert flips <= 2  # engaged once, released once
+    side = committed.pop()
+    y_pass = next(p[1] for p in poses if p[0] >= 3.5)
+    assert np.sign(y_pass - y_obs) == side  # passed on the committed side
+    if abs(y_obs) > 0.1:  # the easier side is away from the obstacle's offset
+        assert side == -np.sign(y_obs)
+
+
 def test_navigator_cost_uses_only_the_local_index():
     """The per-step work touches only nearby obstacles: a map with 2000 far obstacles gives the same
     commands as the map with only the near ones."""

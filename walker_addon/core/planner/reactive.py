@@ -19,7 +19,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import ObstacleMap, bearing_range, signed_distance, world_to_walker, wrap_angle
+from .geometry import (
+    ObstacleMap,
+    bearing_range,
+    segment_segment_distance,
+    signed_distance,
+    world_to_walker,
+    wrap_angle,
+)
 from .global_plan import PlanResult, plan_route
 
 
@@ -70,10 +77,11 @@ class Navigator:
         fov_deg: float = 30.0,
         tip_enter_deg: float = 75.0,
         tip_exit_deg: float = 10.0,
-        sense_radius_m: float = 1.5,
+        sense_radius_m: float = 2.5,
         avoid_distance_m: float | None = None,
         off_path_m: float = 1.0,
         replan_interval_s: float = 1.0,
+        replan: bool = True,
     ) -> None:
         self.lim = limits or WalkerLimits()
         self.goal = np.asarray(goal_xy, dtype=float)
@@ -86,10 +94,11 @@ class Navigator:
         self.tip_enter = math.radians(tip_enter_deg)
         self.tip_exit = math.radians(tip_exit_deg)
         self.sense_r = sense_radius_m
-        self.avoid_r = avoid_distance_m if avoid_distance_m is not None else self.lim.half_width_m + 0.9
+        self.avoid_r_fixed = avoid_distance_m
         self.ahead_m = 2.5
         self.off_path = off_path_m
         self.replan_interval = replan_interval_s
+        self.allow_replan = replan
         self.t_prev: float | None = None
         self.v_cmd = 0.0
         self.tip = False
@@ -160,7 +169,7 @@ class Navigator:
         return float(min(lim.v_max, v_ok.min()))
 
     def _replan(self, t: float, p: np.ndarray, heading: float) -> bool:
-        if t - self.last_replan < self.replan_interval:
+        if not self.allow_replan or t - self.last_replan < self.replan_interval:
             return False
         self.last_replan = t
         res = plan_route(
@@ -203,15 +212,23 @@ class Navigator:
         phi, _ = bearing_range(closest, p, heading)
         return ids, np.atleast_1d(phi), d
 
-    def _easier_side(self, oid: int, p: np.ndarray, heading: float, phi_target: float) -> int:
-        poly = self.omap.polys[oid]
-        q = world_to_walker(poly, p, heading)
+    def _edge_bearings(self, oid: int, p: np.ndarray, heading: float) -> tuple[float, float]:
+        """Bearings (rad, walker frame) that pass obstacle ``oid`` on its left / right with room to spare."""
+        q = world_to_walker(self.omap.polys[oid], p, heading)
         ang = np.arctan2(q[:, 1], q[:, 0])
         rng = np.maximum(np.hypot(q[:, 0], q[:, 1]), 1e-6)
         pad = np.arcsin(np.clip((self.lim.half_width_m + 0.15) / rng, 0.0, 1.0))
-        left = float(np.max(ang + pad))
-        right = float(np.min(ang - pad))
+        return float(np.max(ang + pad)), float(np.min(ang - pad))
+
+    def _easier_side(self, oid: int, p: np.ndarray, heading: float, phi_target: float) -> int:
+        left, right = self._edge_bearings(oid, p, heading)
         return 1 if abs(left - phi_target) <= abs(right - phi_target) else -1
+
+    def _line_clear(self, oid: int, p: np.ndarray, target: np.ndarray) -> bool:
+        """True if the straight walk from p to target keeps half-width + 0.1 m from obstacle ``oid``."""
+        poly = self.omap.polys[oid]
+        d = segment_segment_distance(p, target, poly, np.roll(poly, -1, axis=0))
+        return float(d.min()) >= self.lim.half_width_m + 0.1
 
     # -- the control step -------------------------------------------------------------------------------
     def command(self, t: float, x: float, y: float, heading_rad: float, speed_now: float) -> NavCommand:
@@ -271,38 +288,43 @@ class Navigator:
         # ahead is blocked (no replan possible): pass it on the easier side, committed until clear
         blocking = -1
         best_r = math.inf
+        # "found" distance: what it takes to slow down and bend around at the gait's turning radius
+        avoid_r = (
+            self.avoid_r_fixed if self.avoid_r_fixed is not None else lim.half_width_m + 0.5 + 1.2 * v_now
+        )
         for oid, ph, r in zip(ids.tolist(), phis.tolist(), rs.tolist(), strict=True):
             lateral = abs(r * math.sin(ph))
-            if (
-                r < self.avoid_r
-                and abs(ph) < math.radians(60)
-                and lateral < lim.half_width_m + 0.1
-                and r < best_r
-            ):
+            if r < avoid_r and abs(ph) < math.radians(60) and lateral < lim.half_width_m + 0.1 and r < best_r:
                 if self._path_ahead_blocked(np.array([oid]), cur_clear):
                     blocking, best_r = oid, r
-        if blocking >= 0:
-            if self.avoid_side == 0:
-                self.avoid_side = self._easier_side(blocking, p, heading_rad, phi)
+        if blocking >= 0 and self.avoid_side == 0:
+            self.avoid_side = self._easier_side(blocking, p, heading_rad, phi)
             self.avoid_obstacle = blocking
-            self.avoid_until = t + 1.0
-        elif t > self.avoid_until:
-            self.avoid_side = 0
-            self.avoid_obstacle = -1
+        phi_avoid = phi
+        if self.avoid_side != 0:
+            # committed: steer along the obstacle's tangent on the chosen side until the line to the
+            # target is clear of it (no switching sides meanwhile)
+            if self._line_clear(self.avoid_obstacle, p, target):
+                self.avoid_side = 0
+                self.avoid_obstacle = -1
+            else:
+                left, right = self._edge_bearings(self.avoid_obstacle, p, heading_rad)
+                phi_avoid = max(phi, left) if self.avoid_side > 0 else min(phi, right)
 
-        # ---- turning on the spot (targets beside / behind)
+        # ---- turning on the spot (targets beside / behind; or an obstacle too close to walk around)
         R = lim.turn_radius_m
-        inside_circle = rel[0] ** 2 + (abs(rel[1]) - R) ** 2 < R**2 and dist_t > 0.05
-        if not self.tip and (abs(phi) > self.tip_enter or (inside_circle and abs(phi) > self.fov)):
+        avoiding = self.avoid_side != 0
+        phi_e = phi_avoid if avoiding else phi
+        inside_circle = rel[0] ** 2 + (abs(rel[1]) - R) ** 2 < R**2 and dist_t > 0.05 and not avoiding
+        if not self.tip and (abs(phi_e) > self.tip_enter or (inside_circle and abs(phi_e) > self.fov)):
             self.tip = True
-        if self.tip and abs(phi) < self.tip_exit:
+        if self.tip and abs(phi_e) < self.tip_exit:
             self.tip = False
         if self.tip:
             if self.v_cmd > 0.0 or v_now > 0.05:  # first slow down (at the acceleration limit), turning
-                w = math.copysign(min(lim.yaw_rate_walk_max, v_now / R), phi)
-                return self._out(0.0, w, "turn", dt, v_now)
-            else:
-                w = math.copysign(min(lim.yaw_rate_turn_max, 2.5 * abs(phi)), phi)
+                w = math.copysign(min(lim.yaw_rate_walk_max, v_now / R), phi_e)
+                return self._out(0.0, w, "avoid" if avoiding else "turn", dt, v_now)
+            w = math.copysign(min(lim.yaw_rate_turn_max, 2.5 * abs(phi_e)), phi_e)
             return self._out(0.0, w, "turn_in_place", dt, v_now)
 
         # ---- speed
@@ -312,17 +334,17 @@ class Navigator:
             stop_d = max(0.0, remaining - 0.5 * self.tol)
             v_des = min(v_des, max(0.15, math.sqrt(2.0 * 0.7 * lim.accel * stop_d)))
         mode = "walk"
-        if abs(phi) > self.fov:
+        if abs(phi_e) > self.fov:
             mode = "turn"
-            v_des = min(v_des, max(0.35, lim.v_max * math.cos(abs(phi))))
-        if self.avoid_side != 0:
+            v_des = min(v_des, max(0.35, lim.v_max * math.cos(abs(phi_e))))
+        if avoiding:
             mode = "avoid"
-            v_des = min(v_des, 0.5)
+            v_des = min(v_des, 0.6)
 
         # ---- yaw rate
         w_lim = min(lim.yaw_rate_walk_max, v_now / R)
         if mode == "avoid":
-            w = self.avoid_side * w_lim
+            w = max(-w_lim, min(w_lim, 2.0 * max(v_now, 0.1) * phi_avoid))
         elif mode == "turn":
             w = math.copysign(w_lim, phi)
         else:

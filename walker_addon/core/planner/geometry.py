@@ -134,6 +134,35 @@ def segment_segment_distance(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1:
     return np.where(inter, 0.0, d)
 
 
+def _seg_edges_min_distance(a: np.ndarray, b: np.ndarray, ea: np.ndarray, eb: np.ndarray) -> float:
+    """min distance between one segment a-b and many segments ea-eb ``(k, 2)`` (fast path)."""
+    ax, ay = float(a[0]), float(a[1])
+    rx, ry = float(b[0]) - ax, float(b[1]) - ay
+    px, py = ea[:, 0], ea[:, 1]
+    sx, sy = eb[:, 0] - px, eb[:, 1] - py
+    # do they cross?
+    d1 = rx * (py - ay) - ry * (px - ax)
+    d2 = rx * (py + sy - ay) - ry * (px + sx - ax)
+    d3 = sx * (ay - py) - sy * (ax - px)
+    d4 = sx * (ay + ry - py) - sy * (ax + rx - px)
+    if np.any((d1 * d2 < 0) & (d3 * d4 < 0)):
+        return 0.0
+    rr = max(rx * rx + ry * ry, 1e-300)
+    best = np.inf
+    # the edges' endpoints against a-b
+    for qx, qy in ((px, py), (px + sx, py + sy)):
+        t = np.clip(((qx - ax) * rx + (qy - ay) * ry) / rr, 0.0, 1.0)
+        dx, dy = qx - ax - t * rx, qy - ay - t * ry
+        best = min(best, float(np.min(dx * dx + dy * dy)))
+    # a and b against the edges
+    ss = np.maximum(sx * sx + sy * sy, 1e-300)
+    for qx, qy in ((ax, ay), (ax + rx, ay + ry)):
+        t = np.clip(((qx - px) * sx + (qy - py) * sy) / ss, 0.0, 1.0)
+        dx, dy = qx - px - t * sx, qy - py - t * sy
+        best = min(best, float(np.min(dx * dx + dy * dy)))
+    return math.sqrt(best)
+
+
 def signed_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
     """Signed distance ``(n,)`` (m) from points ``(n, 2)`` to the boundary of ``poly``; negative inside."""
     p = np.atleast_2d(np.asarray(points, dtype=float))
@@ -264,6 +293,7 @@ class ObstacleMap:
         self.n = len(polys)
         self._graph_cache: dict = {}
         self._raster_cache: dict = {}
+        self._blocks: dict = {}
         if self.n == 0:
             self.bbox = np.zeros((0, 4))
             self.edge_a = self.edge_b = np.zeros((0, 2))
@@ -442,6 +472,14 @@ class ObstacleMap:
             return True
         return self.segment_min_distance(a, b, r) >= r
 
+    def _block(self, k: int):
+        blk = self._blocks.get(k)
+        if blk is None:
+            offs = np.arange(-k, k + 1)
+            oi, oj = np.meshgrid(offs, offs, indexing="ij")
+            blk = self._blocks[k] = (oi.ravel(), oj.ravel())
+        return blk
+
     def segment_min_distance(self, a: Sequence[float], b: Sequence[float], r: float) -> float:
         """min(r_cap, distance from segment a-b to the nearest footprint edge), r_cap slightly above ``r``."""
         a = np.asarray(a, dtype=float)
@@ -450,24 +488,21 @@ class ObstacleMap:
         if self.n == 0:
             return cap
         length = float(np.hypot(*(b - a)))
-        m = max(2, int(math.ceil(length / (0.5 * self.cell))) + 1)
+        # samples every cell; a point within r of the segment is within r + cell/2 of a sample, so the
+        # blocks of k cells around the samples' cells hold every edge that can come within r
+        m = max(2, int(math.ceil(length / self.cell)) + 1)
         t = np.linspace(0.0, 1.0, m)
-        s = a[None, :] + t[:, None] * (b - a)[None, :]
-        k = int(math.ceil(r / self.cell)) + 1
-        ci = np.floor((s[:, 0] - self.x0) / self.cell).astype(np.int64)
-        cj = np.floor((s[:, 1] - self.y0) / self.cell).astype(np.int64)
-        offs = np.arange(-k, k + 1)
-        # cells within the swept band: for each sample take its (2k+1)^2 block
-        oi, oj = np.meshgrid(offs, offs, indexing="ij")
-        ci2 = np.clip(ci[:, None] + oi.ravel()[None, :], 0, self.nx - 1)
-        cj2 = np.clip(cj[:, None] + oj.ravel()[None, :], 0, self.ny - 1)
+        k = int(math.ceil((r + 0.5 * self.cell) / self.cell))
+        ci = np.floor((a[0] - self.x0 + t * (b[0] - a[0])) / self.cell).astype(np.int64)
+        cj = np.floor((a[1] - self.y0 + t * (b[1] - a[1])) / self.cell).astype(np.int64)
+        oi, oj = self._block(k)
+        ci2 = np.clip(ci[:, None] + oi[None, :], 0, self.nx - 1)
+        cj2 = np.clip(cj[:, None] + oj[None, :], 0, self.ny - 1)
         cells = np.unique((ci2 * self.ny + cj2).ravel())
         eids = self._gather(cells, self._cell_edges_start, self._cell_edges)
         if len(eids) == 0:
             return cap
-        eids = np.unique(eids)
-        d = segment_segment_distance(a, b, self.edge_a[eids], self.edge_b[eids])
-        return float(min(cap, d.min()))
+        return float(min(cap, _seg_edges_min_distance(a, b, self.edge_a[eids], self.edge_b[eids])))
 
     # -- raster of the inflated map (fast, exact rejection of blocked segments) -------------------------
     def raster(self, r: float):

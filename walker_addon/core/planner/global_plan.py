@@ -67,7 +67,15 @@ def _graph(omap: ObstacleMap, r: float) -> _Graph:
         # a node inside another obstacle's margin is useless (every edge to it fails the exact check);
         # dropping them costs a clearance query, worth it only for big maps
         ok = omap.clearance(Pa, max_r=r + 0.1) >= r if len(Pa) > 1500 else np.ones(len(Pa), dtype=bool)
-        g = _Graph(Pa[ok], (Pa - din)[ok], (Pa + dout)[ok], Na[ok])
+        # node 0 is a sentinel far outside every obstacle: a search that reaches it is in the unbounded
+        # part of the free space (so when it fails, the other end is the enclosed one)
+        far = omap.bbox[:, 2:].max(axis=0) + 10.0 + r
+        g = _Graph(
+            np.vstack([far, Pa[ok]]),
+            np.vstack([far, (Pa - din)[ok]]),
+            np.vstack([far, (Pa + dout)[ok]]),
+            np.vstack([[1.0, 0.0], Na[ok]]),
+        )
     else:
         z = np.zeros((0, 2))
         g = _Graph(z, z, z, z)
@@ -78,8 +86,10 @@ def _graph(omap: ObstacleMap, r: float) -> _Graph:
 class _Search:
     """Lazy A* over the visibility graph plus two terminals (src = V, dst = V + 1)."""
 
-    def __init__(self, omap, graph, r, src, dst, thr_src, thr_dst, raster_r):
+    def __init__(self, omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, swap):
         self.omap, self.gr, self.r, self.raster_r = omap, graph, r, min(r, raster_r)
+        self.cache = cache  # edge results shared by the forward and the backward search
+        self.swap = swap  # True for the backward search: its src is the forward search's dst
         V = len(graph.P)
         self.V = V
         self.P = np.vstack([graph.P, np.asarray(src, float)[None], np.asarray(dst, float)[None]])
@@ -95,6 +105,16 @@ class _Search:
         self.n_checks = 0
 
     def _edge_ok(self, u: int, v: int) -> bool:
+        V = self.V
+        gu = u if u < V or not self.swap else 2 * V + 1 - u
+        gv = v if v < V or not self.swap else 2 * V + 1 - v
+        key = (gu, gv) if gu < gv else (gv, gu)
+        hit = self.cache.get(key)
+        if hit is None:
+            hit = self.cache[key] = self._edge_check(u, v)
+        return hit
+
+    def _edge_check(self, u: int, v: int) -> bool:
         thr = self.r
         reduced = False
         for w in (u, v):
@@ -146,13 +166,13 @@ class _Search:
                 heapq.heappush(self.heap, (gg, gg, V + 1, u))
 
     def step(self) -> None:
-        """Pop one entry. Sets ``done`` (and ``found``) when the search ends."""
+        """Pop entries until one node is closed. Sets ``done`` (and ``found``) when the search ends."""
         while self.heap:
             f, gg, v, u = heapq.heappop(self.heap)
             if self.closed[v]:
                 continue
             if u >= 0 and not self._edge_ok(u, v):
-                return
+                continue  # a blocked edge: keep popping until a node is closed
             self.closed[v] = True
             self.g[v] = gg
             self.parent[v] = u
@@ -177,15 +197,23 @@ def _shortest(
 ):
     """Returns (polyline or None, side) with side "start"/"target" naming the enclosed end on failure."""
     graph = _graph(omap, r)
-    fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r)
-    bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r)
-    for _ in range(max_steps):
+    cache: dict = {}
+    V = len(graph.P)
+    fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False)
+    bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r, cache, True)
+    # the backward search runs at a quarter of the rate: it is there to notice an enclosed target early
+    for k in range(max_steps):
         fwd.step()
         if fwd.done:
-            return (fwd.path(), "") if fwd.found else (None, "start")
-        bwd.step()
-        if bwd.done:
-            return (bwd.path()[::-1].copy(), "") if bwd.found else (None, "target")
+            if fwd.found:
+                return fwd.path(), ""
+            return None, ("target" if V and fwd.closed[0] else "start")
+        if k % 4 == 0:
+            bwd.step()
+            if bwd.done:
+                if bwd.found:
+                    return bwd.path()[::-1].copy(), ""
+                return None, ("start" if V and bwd.closed[0] else "target")
     return None, "budget"
 
 
@@ -405,14 +433,23 @@ def plan_route(
         idx_map = np.cumsum(keep) - 1
         return C[keep], [int(idx_map[m]) for m in marks], ""
 
-    C, marks, err = corners_for(clearance_m)
-    if C is None:
-        return fail(err)
-    r = clearance_m
+    # First the route with the preferred clearance; if it is within prefer_ratio of the straight-line
+    # length it is within prefer_ratio of the minimum-clearance route too, and that search is skipped.
+    r2 = clearance_m + preferred_extra_m
+    C2 = None
+    chosen = None
     if preferred_extra_m > 0:
-        C2, marks2, _ = corners_for(clearance_m + preferred_extra_m)
+        C2, marks2, _ = corners_for(r2)
+        if C2 is not None and _length(C2) <= prefer_ratio * _length(np.vstack([start] + targets)):
+            chosen = (C2, marks2, r2)
+    if chosen is None:
+        C, marks, err = corners_for(clearance_m)
+        if C is None:
+            return fail(err)
+        chosen = (C, marks, clearance_m)
         if C2 is not None and _length(C2) <= prefer_ratio * _length(C):
-            C, marks, r = C2, marks2, clearance_m + preferred_extra_m
+            chosen = (C2, marks2, r2)
+    C, marks, r = chosen
     path = smooth_polyline(
         omap, C, r, turn_radius_m, spacing_m, protect=marks[:-1], protect_cut_m=0.4 * tolerance_m
     )

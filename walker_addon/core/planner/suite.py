@@ -134,7 +134,8 @@ def make_suite(seed: int = 0) -> list[dict[str, Any]]:
             continue
         if not plan_route((0, 0), 0.0, goal, [], omap, 0.4).ok:
             continue
-        add(f"random_{k}", "random", _scn(goal, obs, seed=k))
+        heading = float(rng.uniform(-180.0, 180.0)) if k % 2 else 0.0  # half of them start facing anywhere
+        add(f"random_{k}", "random", _scn(goal, obs, heading=heading, seed=k))
         k += 1
     # U-traps open towards the walker, goal behind
     for k, (w, dep) in enumerate([(2.0, 1.5), (3.0, 2.0), (4.0, 2.5), (2.5, 3.0)]):

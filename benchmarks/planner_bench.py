@@ -22,13 +22,16 @@ from walker_addon.core.planner.suite import CATEGORIES, run_suite  # noqa: E402
 from walker_addon.core.scenario import BoxObstacle, CylinderObstacle  # noqa: E402
 
 
-def random_field(n: int, seed: int = 0, density_side: float = 3.0):
-    """n obstacles (half boxes, half cylinders) uniformly in a square of side ~ sqrt(n) * density_side."""
+def random_field(n: int, seed: int = 0, density_side: float = 3.0, keep_clear=()):
+    """n obstacles (half boxes, half cylinders) uniformly in a square of side ~ sqrt(n) * density_side,
+    none within 2.5 m of the points in ``keep_clear``."""
     rng = np.random.default_rng(seed)
     side = math.sqrt(n) * density_side + 6.0
     obs = []
     while len(obs) < n:
         c = (float(rng.uniform(2.0, side - 2.0)), float(rng.uniform(2.0, side - 2.0)))
+        if any(math.hypot(c[0] - p[0], c[1] - p[1]) < 2.5 for p in keep_clear):
+            continue
         if len(obs) % 2:
             obs.append(CylinderObstacle(c, float(rng.uniform(0.2, 0.6))))
         else:
@@ -86,7 +89,7 @@ def bench_command() -> None:
     print("== Navigator.command() cost (20 Hz, 30 s of walking or until the goal)")
     lim = WalkerLimits()
     # (a) the same scene near the walker, plus far obstacles up to the total
-    near, _ = random_field(10, seed=1)
+    near, _ = random_field(10, seed=1, keep_clear=[(0.0, 0.0), (16.0, 16.0)])
     rows = []
     for label, obs in (
         ("10 (local scene)", near),
@@ -99,15 +102,17 @@ def bench_command() -> None:
         omap = ObstacleMap(obs)
         goal = (16.0, 16.0)
         res = plan_route((0, 0), 0.0, goal, [], omap, 0.4)
+        assert res.ok, res.message
         nav = Navigator(res, goal, 0.5, omap, lim)
         ts = _drive(nav, omap, 600)
         rows.append((label, ts))
     # (b) the same obstacle density everywhere, 10 vs 1000 obstacles
     for n in (10, 1000):
-        obs, side = random_field(n, seed=2)
+        goal = (12.0, 12.0)
+        obs, side = random_field(n, seed=2, keep_clear=[(0.0, 0.0), goal])
         omap = ObstacleMap(obs)
-        goal = (min(side, 20.0), min(side, 20.0))
         res = plan_route((0, 0), 0.0, goal, [], omap, 0.4)
+        assert res.ok, res.message
         nav = Navigator(res, goal, 0.5, omap, lim)
         rows.append((f"{n} (same density)", _drive(nav, omap, 600)))
     print(f"{'obstacles':>24} {'calls':>6} {'median us':>10} {'p95 us':>8}")

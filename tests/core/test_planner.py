@@ -276,6 +276,20 @@ def test_walls_u_trap_and_close_obstacles():
         assert res.length_m <= 1.15 * ref
 
 
+@pytest.mark.parametrize("gap,through", [(1.0, True), (0.7, False)])
+def test_gaps_narrower_than_the_inflated_walker_are_closed(gap, through):
+    """Two 4 m boxes with a gap on the line: 1.0 m > 2 x 0.4 m is passable, 0.7 m is not."""
+    obs = [
+        BoxObstacle((4.0, 2.0 + gap / 2), (0.4, 4.0, 1.0)),
+        BoxObstacle((4.0, -2.0 - gap / 2), (0.4, 4.0, 1.0)),
+    ]
+    res = plan_route((0.0, 0.0), 0.0, (8.0, 0.0), [], obs, 0.4)
+    assert res.ok
+    at_wall = res.path[np.argmin(np.abs(res.path[:, 0] - 4.0))]
+    assert (abs(at_wall[1]) < gap / 2) == through
+    assert brute_clearance(dense(res.path), ObstacleMap(obs).polys).min() >= 0.4 - 1e-6
+
+
 def test_start_inside_margin_still_plans():
     omap = ObstacleMap([BoxObstacle((0.0, 0.45), (4.0, 0.5, 1.0))])  # surface 0.2 m from the start
     res = plan_route((0.0, 0.0), 0.0, (0.0, -5.0), [], omap, 0.4)

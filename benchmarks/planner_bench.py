@@ -128,7 +128,7 @@ def bench_suite() -> None:
     res = run_suite()
     wall = time.perf_counter() - t0
     print(f"{'category':>16} {'n':>3} {'reached %':>10} {'collisions':>10} {'ratio med':>10} {'ratio max':>10} "
-          f"{'min clear m':>11} {'plan ms max':>11} {'unreachable ok':>14}")  # fmt: skip
+          f"{'body max':>9} {'min clear m':>11} {'plan ms max':>11} {'unreachable ok':>14}")  # fmt: skip
     for cat in CATEGORIES:
         rs = [r for r in res if r["category"] == cat]
         if not rs:
@@ -137,12 +137,14 @@ def bench_suite() -> None:
         infeas = [r for r in rs if not r["feasible"]]
         reached = [r for r in feas if r["reached"] and not r["collided"]]
         ratios = [r["ratio"] for r in reached]
+        body = [r["ratio_body"] for r in reached]
         cl = [r["min_clearance_m"] for r in feas if math.isfinite(r["min_clearance_m"])]
         unreach = f"{sum(not r['plan_ok'] for r in infeas)}/{len(infeas)}" if infeas else "-"
         pct = f"{100.0 * len(reached) / len(feas):.0f}" if feas else "-"
         print(f"{cat:>16} {len(rs):>3} {pct:>10} {sum(r['collided'] for r in rs):>10} "
               f"{(statistics.median(ratios) if ratios else float('nan')):>10.3f} "
-              f"{(max(ratios) if ratios else float('nan')):>10.3f} {(min(cl) if cl else float('nan')):>11.2f} "
+              f"{(max(ratios) if ratios else float('nan')):>10.3f} {(max(body) if body else float('nan')):>9.3f} "
+              f"{(min(cl) if cl else float('nan')):>11.2f} "
               f"{1e3 * max(r['plan_time_s'] for r in rs):>11.1f} {unreach:>14}")  # fmt: skip
     feas = [r for r in res if r["feasible"]]
     ok = [r for r in feas if r["reached"] and not r["collided"]]
@@ -151,6 +153,7 @@ def bench_suite() -> None:
           f"{sum(not r['plan_ok'] for r in res if not r['feasible'])}/{sum(not r['feasible'] for r in res)} "
           f"unreachable reported; suite wall time {wall:.1f} s")  # fmt: skip
     print("ratio = walked length / shortest route on the map inflated by the planning clearance (0.4 m);")
+    print("body = walked length / shortest route keeping only the half-width (0.25 m) from every surface;")
     print("collision = the walker disk (half-width 0.25 m) overlapping a real footprint.")
     for r in res:
         if r["feasible"] and not (r["reached"] and not r["collided"]):

@@ -367,6 +367,15 @@ def test_unreachable_detected_fast(obs, start, goal, wps, expect):
     assert len(res.path) == 0
 
 
+def test_goal_too_close_to_a_wall_for_its_tolerance():
+    wall = [BoxObstacle((5.6, 0.0), (1.0, 4.0, 1.0))]  # face at x = 5.1, the goal 0.1 m from it
+    res = plan_route((0, 0), 0.0, (5.0, 0.0), [], wall, 0.4, tolerance_m=0.1)
+    assert not res.ok and "too close to obstacles[0]" in res.message
+    res = plan_route((0, 0), 0.0, (5.0, 0.0), [], wall, 0.4, tolerance_m=0.5)  # reachable within 0.5 m
+    assert res.ok and np.hypot(*(res.path[-1] - [5.0, 0.0])) <= 0.5
+    assert brute_clearance(dense(res.path), ObstacleMap(wall).polys).min() >= 0.4 - 1e-6
+
+
 def test_enclosed_goal_among_many_obstacles_is_fast():
     rng = np.random.default_rng(3)
     obs = [

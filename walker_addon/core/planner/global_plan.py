@@ -358,6 +358,7 @@ def plan_route(
     turn_radius_m: float = 0.9,
     tolerance_m: float = 0.5,
     spacing_m: float = 0.15,
+    body_radius_m: float = 0.25,
     max_steps: int = 200_000,
 ) -> PlanResult:
     """Plan start -> waypoints (in order) -> goal on the map inflated by ``clearance_m``.
@@ -374,6 +375,8 @@ def plan_route(
         tolerance_m: goal (and waypoint) tolerance: a target inside the margin is approached to the nearest
             point within tolerance that has full clearance.
         spacing_m: spacing of the returned dense path.
+        body_radius_m: the walker's real half-width. A goal or waypoint with no point within its tolerance
+            that keeps this much clearance is unreachable.
 
     A start inside the margin (but outside every footprint) is allowed: segments leaving it only need to
     keep the start's own clearance. Unreachable cases return ``ok=False``, ``status="unreachable"`` and a
@@ -408,7 +411,21 @@ def plan_route(
             end, thr_t = tgt, r
             if c_t < r:
                 ap = _approach_point(omap, tgt, r, tolerance_m)
-                if ap is not None:
+                if ap is None and c_t < body_radius_m:
+                    ap = _approach_point(omap, tgt, body_radius_m, tolerance_m)
+                    if ap is None:
+                        ids, dd, _ = omap.distances(tgt, r + 0.1)
+                        near = int(ids[int(np.argmin(dd))])
+                        return (
+                            None,
+                            None,
+                            (
+                                f"{name} is too close to obstacles[{near}] ({c_t:.2f} m) to be reached within "
+                                f"its tolerance ({tolerance_m:.2f} m) by a walker of half-width {body_radius_m:.2f} m"
+                            ),
+                        )
+                    end, thr_t = ap, float(omap.clearance(ap[None], max_r=r + 0.1)[0])
+                elif ap is not None:
                     end = ap
                 else:
                     thr_t = c_t

@@ -127,8 +127,12 @@ class ServoGains:
     kv: float  # N*m*s/rad
 
 
-HIP_KP = 2.0  # times m g l, per radian
+# Servo stiffness in units of the body's weight times leg length per radian. The stance ankle is driven as a
+# torque set point by the controller (centre-of-pressure control), so its stiffness matters in double support
+# and standing only.
+HIP_KP = 2.0
 KNEE_KP = 2.0
+ANKLE_KP = 0.8
 
 
 def servo_gains(body: Body) -> dict[str, ServoGains]:
@@ -137,7 +141,7 @@ def servo_gains(body: Body) -> dict[str, ServoGains]:
     rel = {
         "hip": (HIP_KP, 0.06),
         "knee": (KNEE_KP, 0.05),
-        "ankle": (0.8, 0.04),
+        "ankle": (ANKLE_KP, 0.04),
         "shoulder": (0.08, 0.08),
         "elbow": (0.05, 0.08),
     }

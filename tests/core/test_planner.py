@@ -490,6 +490,29 @@ def test_reactive_avoidance_alone_commits_to_a_side(y_obs):
         assert side == -np.sign(y_obs)
 
 
+def test_replans_when_off_the_route_or_past_a_missed_waypoint():
+    omap = ObstacleMap([BoxObstacle((4.0, 0.0), (0.3, 3.0, 1.0))])
+    res = plan_route((0, 0), 0.0, (8.0, 0.0), [], omap, 0.4)
+    nav = Navigator(res, (8.0, 0.0), 0.5, omap)
+    nav.command(0.0, 0.0, 0.0, 0.0, 0.0)
+    nav.command(2.0, 1.0, -3.5, 0.0, 0.5)  # pushed 2 m off the route
+    assert nav.n_replans == 1
+    assert np.hypot(*(nav.path[0] - [1.0, -3.5])) < 1e-9
+    # a waypoint the walker was carried past: the route is re-planned through it
+    wp = [(3.0, 2.0)]
+    res = plan_route((0, 0), 0.0, (0.0, 4.0), wp, ObstacleMap([]), 0.4)
+    nav = Navigator(res, (0.0, 4.0), 0.3, ObstacleMap([]), waypoints=wp)
+    i_wp = res.target_index[0]
+    k = min(len(res.path) - 1, i_wp + 12)
+    far_from_wp = res.path[k]
+    for n, q in enumerate(res.path[: k + 1 : 4]):  # walk along the route, missing the waypoint
+        if np.hypot(*(q - np.array(wp[0]))) > 0.3:
+            nav.command(0.05 * n, float(q[0]), float(q[1]), 0.0, 0.5)
+    nav.command(5.0, float(far_from_wp[0]), float(far_from_wp[1]), 0.0, 0.5)
+    assert nav.next_wp == 0 and nav.n_replans >= 1
+    assert np.min(np.hypot(*(nav.path - np.array(wp[0])).T)) < 0.15  # the new route goes back through it
+
+
 def test_navigator_cost_uses_only_the_local_index():
     """The per-step work touches only nearby obstacles: a map with 2000 far obstacles gives the same
     commands as the map with only the near ones."""

@@ -113,6 +113,7 @@ class Navigator:
     # -- route bookkeeping ------------------------------------------------------------------------------
     def _set_plan(self, plan: PlanResult) -> None:
         self.plan = plan
+        self.plan_wp_offset = getattr(self, "next_wp", 0)  # plan.target_index[0] is this waypoint
         self.path = plan.path if plan.ok and len(plan.path) else np.zeros((0, 2))
         self.idx = 0
         n = len(self.path)
@@ -257,6 +258,14 @@ class Navigator:
         if e > self.off_path:
             self._replan(t, p, heading_rad)
             self._project(p)
+        elif self.next_wp < len(self.waypoints):
+            # walked past the next waypoint without getting within tolerance (e.g. after a push): replan,
+            # which routes through it again
+            j = self.next_wp - self.plan_wp_offset
+            ti = self.plan.target_index
+            if 0 <= j < len(ti) and self.idx > ti[j] + int(1.0 / max(self.spacing, 1e-3)):
+                self._replan(t, p, heading_rad)
+                self._project(p)
 
         look = 0.6 + 0.5 * v_now
         target, at_end = self._lookahead_point(look)

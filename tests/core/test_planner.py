@@ -533,6 +533,18 @@ def test_navigator_cost_uses_only_the_local_index():
 # the closed-loop suite
 
 
+def test_make_navigator_from_a_scenario():
+    from walker_addon.core.planner import make_navigator
+
+    scn = parse_scenario(make_suite()[0]["scenario"])
+    nav, plan, omap = make_navigator(scn)
+    assert nav is not None and plan.ok and omap.n == 0
+    assert abs(nav.lim.half_width_m - 0.25) < 0.01 and nav.lim.v_max == scn.walker.speed_mps
+    bad = parse_scenario(next(e for e in make_suite() if e["name"] == "unreachable_goal_in_box")["scenario"])
+    nav, plan, _ = make_navigator(bad)
+    assert nav is None and plan.status == "unreachable" and "inside obstacles[0]" in plan.message
+
+
 def test_suite_entries_are_valid_scenarios():
     suite = make_suite()
     cats = {e["category"] for e in suite}

@@ -17,7 +17,7 @@ from .geometry import (
     wrap_angle,
 )
 from .global_plan import PlanResult, plan_route, smooth_polyline
-from .reactive import NavCommand, Navigator, WalkerLimits
+from .reactive import NavCommand, Navigator, WalkerLimits, half_width_for_height, make_navigator
 
 __all__ = [
     "NavCommand",
@@ -27,8 +27,10 @@ __all__ = [
     "WalkerLimits",
     "bearing_range",
     "footprint",
+    "half_width_for_height",
     "inflate_convex",
     "inflated_parts",
+    "make_navigator",
     "plan_route",
     "point_in_polygon",
     "signed_distance",

@@ -383,3 +383,41 @@ class Navigator:
 def heading_error(a: float, b: float) -> float:
     """Signed smallest difference a - b of two headings (rad)."""
     return wrap_angle(a - b)
+
+
+def half_width_for_height(height_m: float) -> float:
+    """Half the walker's width (shoulders with arms hanging, m) for a body height: ~0.143 x height."""
+    return 0.143 * float(height_m)
+
+
+def make_navigator(
+    scenario,
+    *,
+    margin_m: float = 0.15,
+    limits: WalkerLimits | None = None,
+    omap: ObstacleMap | None = None,
+) -> tuple[Navigator | None, PlanResult, ObstacleMap]:
+    """Plan a scenario's route and build its Navigator: ``(navigator or None, plan, map)``.
+
+    ``scenario`` is a :class:`walker_addon.core.scenario.Scenario` with a goal. The clearance is the
+    walker's half-width (from its height) plus ``margin_m``; ``v_max`` is the walker's speed. When the plan
+    is not ok (unreachable), the navigator is None and ``plan.message`` says why.
+    """
+    if scenario.goal is None:
+        raise ValueError("make_navigator needs a scenario with a goal")
+    hw = half_width_for_height(scenario.walker.height_m)
+    lim = limits or WalkerLimits(v_max=scenario.walker.speed_mps, half_width_m=hw)
+    omap = omap or ObstacleMap(scenario.obstacles)
+    clearance = lim.half_width_m + margin_m
+    goal = scenario.goal.position
+    plan = plan_route(
+        scenario.start.position, math.radians(scenario.start.heading_deg), goal, scenario.waypoints, omap,
+        clearance, tolerance_m=scenario.goal.tolerance_m, body_radius_m=lim.half_width_m,
+        turn_radius_m=0.9 * lim.turn_radius_m,
+    )  # fmt: skip
+    if not plan.ok:
+        return None, plan, omap
+    nav = Navigator(
+        plan, goal, scenario.goal.tolerance_m, omap, lim, waypoints=scenario.waypoints, clearance_m=clearance
+    )
+    return nav, plan, omap

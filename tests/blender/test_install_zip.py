@@ -24,6 +24,14 @@ ROOT = Path(__file__).resolve().parents[2]
 CHILD = Path(__file__).with_name("install_zip_child.py")
 RESULT_MARKER = "WALKER_INSTALL_RESULT "
 TIMEOUT_S = 600
+# Set by .ci/run: in CI a missing zip or bpy is a failure, not a skip.
+REQUIRED = bool(os.environ.get("WALKER_CI_REQUIRE_ZIP"))
+
+
+def _skip(reason: str) -> None:
+    if REQUIRED:
+        pytest.fail(f"{reason} (WALKER_CI_REQUIRE_ZIP is set)")
+    pytest.skip(reason)
 
 
 def _platform() -> str | None:
@@ -37,12 +45,12 @@ def _built_zip() -> Path:
     manifest = tomllib.loads((ROOT / "blender_manifest.toml").read_text(encoding="utf-8"))
     plat = _platform()
     if plat not in manifest["platforms"]:
-        pytest.skip(f"the extension is not built for this platform ({plat})")
+        _skip(f"the extension is not built for this platform ({plat})")
     assert plat is not None
     zip_path = ROOT / "dist" / f"{manifest['id']}-{manifest['version']}-{plat.replace('-', '_')}.zip"
     if not zip_path.is_file():
         build = "uv run --group build python scripts/build_extension.py"
-        pytest.skip(f"{zip_path.relative_to(ROOT)} not built; run `{build}`")
+        _skip(f"{zip_path.relative_to(ROOT)} not built; run `{build}`")
     return zip_path
 
 
@@ -50,7 +58,7 @@ def _built_zip() -> Path:
 @pytest.mark.slow
 def test_install_zip_enable_flow_disable_remove(tmp_path: Path) -> None:
     if importlib.util.find_spec("bpy") is None:
-        pytest.skip("bpy is not installed in this environment")
+        _skip("bpy is not installed in this environment")
     zip_path = _built_zip()
 
     user = tmp_path / "blender_user"

@@ -106,3 +106,41 @@ def test_install_zip_enable_flow_disable_remove(tmp_path: Path) -> None:
     assert report["steps"][-1] == "removed", context
     assert set(report["exported"]) == {"FBX", "GLB", "BVH"}
     assert proc.returncode == 0, context
+
+
+SYSCONFIG_PLATFORM = {
+    "linux-x64": "linux-x86_64",
+    "macos-arm64": "macosx-11.0-arm64",
+    "windows-x64": "win-amd64",
+}
+
+
+@pytest.mark.blender
+@pytest.mark.parametrize("plat", sorted(SYSCONFIG_PLATFORM))
+def test_blender_installs_exactly_the_needed_wheels_on_each_platform(
+    plat: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Blender's own wheel filter, pretending to run on ``plat``, picks one mujoco wheel for its Python."""
+    if importlib.util.find_spec("bpy") is None:
+        _skip("bpy is not installed in this environment")
+    import sysconfig
+
+    import bpy  # noqa: F401  (puts Blender's add-ons, among them bl_pkg, on sys.path)
+
+    try:
+        from bl_pkg import bl_extension_ops  # type: ignore[import-not-found]
+    except ImportError:
+        pytest.skip("this bpy has no bl_pkg")
+    wheel_filter = getattr(bl_extension_ops, "_extensions_wheel_filter_for_this_system", None)
+    if wheel_filter is None:
+        pytest.skip("this bpy's bl_pkg has no _extensions_wheel_filter_for_this_system")
+
+    manifest = tomllib.loads((ROOT / "blender_manifest.toml").read_text(encoding="utf-8"))
+    monkeypatch.setattr(sysconfig, "get_platform", lambda: SYSCONFIG_PLATFORM[plat])
+    chosen = sorted(w.rsplit("/", 1)[-1] for w in wheel_filter(manifest["wheels"]))
+    cp = f"cp{sys.version_info[0]}{sys.version_info[1]}"
+    mujoco = [w for w in chosen if w.startswith("mujoco-")]
+    assert len(mujoco) == 1 and f"-{cp}-" in mujoco[0], chosen
+    assert any(w.startswith("typing_extensions-") for w in chosen), chosen
+    assert any(w.startswith("glfw-") for w in chosen) == (plat != "macos-arm64"), chosen
+    assert not any(w.startswith("numpy-") for w in chosen), chosen

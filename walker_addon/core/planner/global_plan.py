@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..scenario import Obstacle
-from .geometry import ObstacleMap, offset_nodes_many
+from ..scenario import CylinderObstacle, Obstacle
+from .geometry import CYLINDER_SIDES, ObstacleMap, offset_nodes_many
 
 NODE_ARC_DEG = 45.0  # a corner's rounded offset is approximated with arcs of at most this angle
 
@@ -54,6 +54,12 @@ class _Graph:
     N: np.ndarray  # (V, 2) outward unit normal (from the corner to the node)
 
 
+def _coarse_cylinder(ob: CylinderObstacle, sides: int = 8) -> np.ndarray:
+    rc = ob.radius / math.cos(math.pi / CYLINDER_SIDES) / math.cos(math.pi / sides)
+    a = 2.0 * math.pi * (np.arange(sides) + 0.5) / sides
+    return np.column_stack([ob.center[0] + rc * np.cos(a), ob.center[1] + rc * np.sin(a)])
+
+
 def _graph(omap: ObstacleMap, r: float) -> _Graph:
     key = round(float(r), 6)
     g = omap._graph_cache.get(key)
@@ -61,8 +67,12 @@ def _graph(omap: ObstacleMap, r: float) -> _Graph:
         return g
     rn = r * (1.0 + 1e-3) + 1e-4
     if omap.n:
-        verts = np.concatenate(omap.polys)
-        starts = np.concatenate([[0], np.cumsum([len(p) for p in omap.polys])])
+        # cylinders get their nodes from an octagon circumscribed about their (already circumscribed)
+        # footprint: half the nodes, a detour of at most a few centimetres
+        npolys = [_coarse_cylinder(ob) if isinstance(ob, CylinderObstacle) else p
+                  for ob, p in zip(omap.obstacles, omap.polys, strict=True)]  # fmt: skip
+        verts = np.concatenate(npolys)
+        starts = np.concatenate([[0], np.cumsum([len(p) for p in npolys])])
         Pa, din, dout, Na, _ = offset_nodes_many(verts, starts, rn, NODE_ARC_DEG)
         # a node inside another obstacle's margin is useless (every edge to it fails the exact check);
         # dropping them costs a clearance query, worth it only for big maps

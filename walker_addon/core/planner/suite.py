@@ -210,7 +210,7 @@ def simulate_unicycle(
         "name": entry["name"], "category": entry["category"], "feasible": entry["feasible"],
         "plan_ok": plan.ok, "message": plan.message, "plan_time_s": plan_time,
         "reached": False, "collided": False, "min_clearance_m": float("inf"), "walked_m": 0.0,
-        "shortest_m": float("nan"), "ratio": float("nan"), "time_s": 0.0, "replans": 0,
+        "shortest_m": float("nan"), "ratio": float("nan"), "time_s": 0.0, "replans": 0, "time_to_goal_s": None,
     }  # fmt: skip
     if not plan.ok:
         return out

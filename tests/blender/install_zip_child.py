@@ -191,7 +191,9 @@ def main() -> None:
         report["ok"] = True
     except BaseException as exc:  # The parent needs every failure as a result line.
         report.update(error=f"{type(exc).__name__}: {exc}", traceback=traceback.format_exc())
-    print("WALKER_INSTALL_RESULT " + json.dumps(report), flush=True)
+    # Own line: Blender's error reports may leave the current line unterminated.
+    sys.stdout.flush()
+    print("\nWALKER_INSTALL_RESULT " + json.dumps(report), flush=True)
     sys.stderr.flush()
     os._exit(0 if report["ok"] else 1)
 

@@ -97,11 +97,11 @@ def test_install_zip_enable_flow_disable_remove(tmp_path: Path) -> None:
         text=True,
         timeout=TIMEOUT_S,
     )
-    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith(RESULT_MARKER)]
+    lines = [ln.split(RESULT_MARKER, 1)[1] for ln in proc.stdout.splitlines() if RESULT_MARKER in ln]
     out_tail, err_tail = proc.stdout[-6000:], proc.stderr[-6000:]
     context = f"exit {proc.returncode}\n--- stdout ---\n{out_tail}\n--- stderr ---\n{err_tail}"
     assert lines, f"the child printed no result\n{context}"
-    report = json.loads(lines[-1].removeprefix(RESULT_MARKER))
+    report = json.loads(lines[-1])
     assert report["ok"], f"{report.get('error')}\n{report.get('traceback', '')}\n{context}"
     assert report["steps"][-1] == "removed", context
     assert set(report["exported"]) == {"FBX", "GLB", "BVH"}

@@ -79,42 +79,16 @@ class PlannedNavigator:
     """The planner's global route followed by its reactive layer (:mod:`walker_addon.core.planner`)."""
 
     def __init__(self, scenario: Scenario, body: Body) -> None:
-        from .planner import Navigator, ObstacleMap, WalkerLimits, plan_route
+        from .planner import make_navigator as plan_and_follow
+        from .planner import half_width_for_height
 
-        assert scenario.goal is not None
-        self.half_width = walker_half_width(body)
+        self.half_width = half_width_for_height(scenario.walker.height_m)
         self.clearance = self.half_width + PLAN_MARGIN_M
-        omap = ObstacleMap(scenario.obstacles)
-        start = scenario.start.position
-        heading = math.radians(scenario.start.heading_deg)
-        goal = scenario.goal
-        plan = plan_route(
-            start,
-            heading,
-            goal.position,
-            scenario.waypoints,
-            omap,
-            self.clearance,
-            tolerance_m=goal.tolerance_m,
-        )
-        self.plan = plan
-        self.unreachable = not plan.ok
-        self.message = plan.message if not plan.ok else ""
-        self.plan_xy = np.asarray(plan.path, dtype=float).reshape(-1, 2) if plan.ok else np.zeros((0, 2))
-        limits = WalkerLimits(v_max=scenario.walker.speed_mps, half_width_m=self.half_width)
-        self.nav = (
-            Navigator(
-                plan,
-                goal.position,
-                goal.tolerance_m,
-                omap,
-                limits,
-                waypoints=scenario.waypoints,
-                clearance_m=self.clearance,
-            )
-            if plan.ok
-            else None
-        )
+        self.nav, self.plan, _ = plan_and_follow(scenario, margin_m=PLAN_MARGIN_M)
+        self.unreachable = not self.plan.ok
+        self.message = self.plan.message if self.unreachable else ""
+        path = self.plan.path if self.plan.ok else np.zeros((0, 2))
+        self.plan_xy = np.asarray(path, dtype=float).reshape(-1, 2)
 
     def command(self, t: float, x: float, y: float, heading: float, speed_now: float) -> NavCommand:
         if self.nav is None:
@@ -124,11 +98,6 @@ class PlannedNavigator:
 
 
 PLAN_MARGIN_M = 0.15  # clearance kept beyond the walker's half-width (swinging arms, sway, tracking)
-
-
-def walker_half_width(body: Body) -> float:
-    """Half the walker's width: shoulder joint plus the upper arm's girth and a little arm swing outwards."""
-    return body.shoulder_half_width + 1.5 * body.upper_arm.radius
 
 
 def make_navigator(scenario: Scenario, body: Body):

@@ -82,6 +82,8 @@ MAX_TORQUE_NM = {
     "elbow": 60.0,
 }
 FRICTION = 1.0  # rubber sole on a dry floor: 0.8-1.2
+SOLE_CONDIM = 4
+SOLE_TORSION_M = 0.047
 TIMESTEP = 0.002
 BODY_GROUP, WORLD_GROUP = 1, 2  # contype/conaffinity bits: body parts touch the world only
 
@@ -130,9 +132,11 @@ class ServoGains:
 # Servo stiffness in units of the body's weight times leg length per radian. The stance ankle is driven as a
 # torque set point by the controller (centre-of-pressure control), so its stiffness matters in double support
 # and standing only.
-HIP_KP = 2.0
-KNEE_KP = 2.0
-ANKLE_KP = 0.8
+HIP_KP = 4.782
+KNEE_KP = 5.37
+ANKLE_KP = 2.395
+DAMPING_SCALE = 1.0  # servo damping time constants are tv * this (s)
+HIP_YAW_KP = 2.915  # softer: a stiff yaw servo would twist the stance sole on the floor
 
 
 def servo_gains(body: Body) -> dict[str, ServoGains]:
@@ -140,12 +144,13 @@ def servo_gains(body: Body) -> dict[str, ServoGains]:
     mgl = body.mass * 9.81 * body.leg_length
     rel = {
         "hip": (HIP_KP, 0.06),
+        "hip_yaw": (HIP_YAW_KP, 0.06),
         "knee": (KNEE_KP, 0.05),
         "ankle": (ANKLE_KP, 0.04),
         "shoulder": (0.08, 0.08),
         "elbow": (0.05, 0.08),
     }
-    return {g: ServoGains(kp * mgl, kp * mgl * tv) for g, (kp, tv) in rel.items()}
+    return {g: ServoGains(kp * mgl, kp * mgl * tv * DAMPING_SCALE) for g, (kp, tv) in rel.items()}
 
 
 def _cyl_inertia(m: float, r: float, length: float) -> list[float]:
@@ -408,7 +413,10 @@ def build_spec(walker: WalkerParams | None = None, obstacles: tuple[Obstacle, ..
             rgba=FOOT_RGBA,
             friction=FRICTION,
         )
-        del sole
+        # the sole is a contact patch, not a point: it resists twisting on the floor (torsional friction,
+        # coefficient times normal force; about friction x the mean radius of a shoe's heel or ball)
+        sole.condim = SOLE_CONDIM
+        sole.friction = [FRICTION, SOLE_TORSION_M, 0.0001]
         com_x = -b.heel_behind_ankle + b.foot_com_from_heel * b.foot_length
         _inertial(
             foot,
@@ -422,7 +430,7 @@ def build_spec(walker: WalkerParams | None = None, obstacles: tuple[Obstacle, ..
         a.name = name
         a.target = name
         a.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        g = gains[_group(name)]
+        g = gains["hip_yaw" if joint_kind(name) == "hip_yaw" else _group(name)]
         a.gaintype = mujoco.mjtGain.mjGAIN_FIXED
         a.biastype = mujoco.mjtBias.mjBIAS_AFFINE
         gp = np.zeros(10)

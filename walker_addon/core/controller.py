@@ -1,66 +1,68 @@
-"""The walking controller: phase clock -> foot targets -> leg IK -> joint servo targets, with balance.
+"""The walking controller: footsteps -> centre-of-mass pattern -> leg IK -> joint servo targets.
 
-One call of :meth:`WalkController.update` per control tick reads the measured state (torso pose, centre
-of mass and its velocity, feet, contacts) and returns the 20 servo targets. The physics is honest: only
-the joint servos act; balance comes from where the feet are put and how the joints are driven.
+One call of :meth:`WalkController.update` per control tick reads the measured state and returns the 20 servo
+targets. Only the joint servos act on the body; balance comes from where the feet go and how the body is
+moved over them.
 
-Balance (the paper had none; SPEC.md "What the paper could not do"):
-- Foot placement on the divergent component of motion (the inverted pendulum's capture point,
-  xi = com + v / omega): the swing foot is placed where the predicted capture point at touch-down, less
-  the offset of a steady gait of the commanded speed and width, says it must go (Englsberger 2015; the
-  idea behind Coros 2010's inverted-pendulum placement and SIMBICON's c_d, c_v feedback).
-- Torso kept upright through the stance hip (SIMBICON): the stance leg's IK is solved for the pelvis at
-  its desired attitude and height, so stance hip servos rotate the trunk back to upright.
-- Swing leg in the world frame: its IK is solved against the measured pelvis, so the foot goes where
-  it was planned whatever the trunk does.
-- Velocity and weight-shift feedback on the pelvis through the stance legs (virtual force, Coros 2010),
-  limited to a few centimetres of target offset.
+The walk (paper, section 5, with what it lacked):
+
+- Footsteps are laid a few steps ahead from the commanded speed and turning rate (a unicycle path with the
+  feet either side of it; turning on the spot is the same with no forward advance). Step length and
+  cadence follow :func:`walker_addon.core.gait.step_plan`, the human norms.
+- The centre of mass follows the divergent component of motion (capture point) of the linear inverted
+  pendulum planned through those footsteps (Englsberger et al. 2015): the capture point at the end of each
+  step is found backwards from the last planned step, and within a step the centre of pressure is chosen so
+  that the capture point arrives where the plan needs it. Where that centre of pressure would leave the
+  foot, it is clipped to the sole (ankle strategy) and the next footstep moves by what is left (stepping
+  strategy). The reference is pulled gently towards the measured state, so a push changes the plan.
+- The legs' joint angles are the paper's analytic IK (:mod:`walker_addon.core.ik`) of the planned feet
+  relative to the planned pelvis, so the stance legs carry the body along the pattern and the swing leg
+  carries the foot along its 13-key-position path. The trailing heel rises before toe-off, the pelvis
+  dips in double support, the arms swing opposite to the legs by forward kinematics.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from .anthropometry import Body
-from .character import servo_gains
 from .gait import StepPlan, interpolate_keys, min_jerk, step_plan, swing_keys
 from .ik import Mat3, leg_ik, matmul, matvec, rot_y, rot_z, transpose
 
 G = 9.81
-START_SHIFT_S = 0.6  # the first double support: weight shift onto the first stance foot
-START_SHIFT_FRACTION = 0.6  # capture point at this share of the way to the first stance foot
-LATERAL_MARGIN = 0.3  # leg lengths: capture-point offset of the lateral foot placement
-COP_FORWARD = 0.03  # m ahead of the ankle: nominal centre of pressure in single support
-PUSH_OFF = 0.08  # m: trailing foot's centre of pressure ahead of its ankle in double support
-MIN_STEP_WIDTH = 0.03  # m between the ankle lines: feet may come close (a balance step), never cross
-
-
-PLACEMENT = 1  # 0: capture point, 1: Raibert
-K_HALF = 0.5
-K_V = 0.15
-LAT_W = 1.0
-K_LAT = 0.3
-SWING_FF = 1.0
-YAW_KD = 0.3
-TRAIL_STIFF = 1.0
-MEASURED_FOOT_YAW = 1  # share of the swing leg's velocity feed-forward
-TORSO_DAMPING = 0.9  # damping ratio of the trunk's attitude servo through the stance hip
-
-
-def rotvec(wx: float, wy: float, wz: float) -> Mat3:
-    """Rotation matrix of a rotation vector (Rodrigues)."""
-    th = math.sqrt(wx * wx + wy * wy + wz * wz)
-    if th < 1e-12:
-        return ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
-    x, y, z = wx / th, wy / th, wz / th
-    c, s = math.cos(th), math.sin(th)
-    C = 1.0 - c
-    return (
-        (c + x * x * C, x * y * C - z * s, x * z * C + y * s),
-        (y * x * C + z * s, c + y * y * C, y * z * C - x * s),
-        (z * x * C - y * s, z * y * C + x * s, c + z * z * C),
-    )
+SHIFT_S = 0.7  # the start: weight shift onto the first stance foot before the first step
+PREVIEW_STEPS = 4  # footsteps planned ahead
+COP_FORWARD = 0.035  # m ahead of the ankle: the sole's centre of pressure standing
+COP_HEEL = 0.006  # m from the ankle: centre of pressure at the start of stance (heel)
+COP_TOE = 0.106  # and at its end (ball of the foot)
+SOLE_MARGIN = 0.02  # m kept inside the sole's edges when moving the centre of pressure
+MAX_TURN_PER_STEP = math.radians(40.0)
+STEP_GROWTH = 0.3  # leg lengths: how much longer each step may be than the last, starting
+TORSO_DAMPING_S = 0.004  # s: trunk attitude damping through the stance hip, as a share of its stiffness
+RESET_BLEND = 1.0  # share of the measured state the pattern restarts from at each touch-down
+SWING_FORWARD_END = 0.938  # share of the swing by which the foot has come forwards
+EARLY_CONTACT_U = 0.637  # a swing foot that touches down after this share of the swing ends the step
+STEP_MARGIN = 0.094  # m: footsteps land this much short of where the pendulum says
+STEP_GAIN_FWD = 0.905  # share of the predicted capture-point error taken up by the next step
+STEP_GAIN_LAT = 0.718
+PATH_GAIN = 0.3  # share of the sideways drift off the walking line corrected per step
+K_SPEED = 0.165  # s: footstep shortening per m/s of missing speed
+MEASURED_FEET = False
+K_I_SPEED = 0.0  # 1/s: integral gain of the speed control
+MAX_SPEED_BIAS = 0.8
+PLAN_SPEED_SCALE = 1.0  # footsteps are laid for this times the wanted speed (losses the model lacks)
+ACCEL = 0.27  # m/s^2: the gait's speed set point changes at most this fast
+CANCEL_STANCE_DAMPING = False
+EXECUTE_MEASURED = True  # walk on the measured state (ankle strategy) rather than track the pattern
+DCM_FEEDBACK = 1.0  # share of the measured capture point in choosing the centre of pressure
+ADJUST_STOP_S = 0.08  # s before touch-down after which the swing target stays put
+SPEED_LEAD = 1.334  # m/s: how far the gait's speed set point may lead the body's
+MAX_REACH = 0.75  # leg lengths: the longest step ahead of the stance ankle
+MAX_STEP_ADJUST = 0.4  # m: the most a footstep moves to catch the capture point
+OBSERVER_RATE = 0.0
+HEEL_RISE_S = 0.18  # the trailing heel lifts this long before toe-off
+HEEL_RISE_MAX = math.radians(22.0)
 
 
 def wrap(a: float) -> float:
@@ -96,23 +98,39 @@ class Command:
 
 
 @dataclass
-class FootState:
-    planted_xy: tuple[float, float]
-    planted_yaw: float
-    lift_xy: tuple[float, float] = (0.0, 0.0)
-    lift_z: float = 0.0
-    lift_yaw: float = 0.0
-    target_xy: tuple[float, float] = (0.0, 0.0)
-    target_yaw: float = 0.0
+class Foot:
+    """A planted or planned foot: ankle joint centre on the ground plane and yaw."""
+
+    x: float
+    y: float
+    yaw: float
+    roll: float = 1.0  # how much of the heel-to-toe roll this step has (0 standing, 1 walking briskly)
+
+    def heel_toe(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Where the centre of pressure starts (heel) and ends (toe) in this foot's stance."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        k = self.roll
+        h = COP_FORWARD + k * (COP_HEEL - COP_FORWARD)
+        t = COP_FORWARD + k * (COP_TOE - COP_FORWARD)
+        return (self.x + h * c, self.y + h * s), (self.x + t * c, self.y + t * s)
+
+    def cop(self, fwd: float | None = None) -> tuple[float, float]:
+        f = COP_FORWARD if fwd is None else fwd
+        return self.x + f * math.cos(self.yaw), self.y + f * math.sin(self.yaw)
 
 
 @dataclass
 class GaitTelemetry:
-    phase: str = "stand"  # 'stand', 'double', 'single'
+    phase: str = "stand"  # 'stand', 'shift', 'walk'
     stance: str = "r"
     step_index: int = 0
     step_time: float = 0.0
     plan: StepPlan | None = None
+    steps: list = field(default_factory=list)
+
+
+def other(side: str) -> str:
+    return "l" if side == "r" else "r"
 
 
 class WalkController:
@@ -125,343 +143,611 @@ class WalkController:
         style,
         start_heading: float,
         ankle_xy: dict[str, tuple[float, float]],
-        ankle_kp: float,
-        ankle_kv: float,
-    ):
+        ankle_kp: float = 0.0,
+        ankle_kv: float = 0.0,
+    ) -> None:
         self.b = body
-        g = servo_gains(body)["hip"]
-        self.hip_kp, self.hip_kv = g.kp, g.kv
-        gk = servo_gains(body)["knee"]
-        self.knee_kp, self.knee_kv = gk.kp, gk.kv
-        ga = servo_gains(body)["ankle"]
-        self.sw_kp = (g.kp, g.kp, g.kp, gk.kp, ga.kp, ga.kp)
-        self.sw_kv = (g.kv, g.kv, g.kv, gk.kv, ga.kv, ga.kv)
-        th, sh = body.thigh, body.shank
-        i_knee = sh.mass * (sh.com * sh.length) ** 2 + body.foot_mass * sh.length**2
-        i_hip = th.mass * (th.com * th.length) ** 2 + (sh.mass + body.foot_mass) * (th.length + 0.5 * sh.length) ** 2
-        self.sw_inertia = (0.2 * i_hip, i_hip, i_hip, i_knee, 0.0, 0.0)
-        upper = body.mass * 0.6
-        i_trunk = upper * (0.3 * body.height / 1.75) ** 2
-        # attitude damping through the stance hip: a target tilt against the trunk's angular velocity
-        self.torso_kd = 2.0 * TORSO_DAMPING * math.sqrt(g.kp * i_trunk) / g.kp
         self.ankle_kp, self.ankle_kv = ankle_kp, ankle_kv
-        self.start_xy = (0.5 * (ankle_xy["l"][0] + ankle_xy["r"][0]), 0.5 * (ankle_xy["l"][1] + ankle_xy["r"][1]))
+        from .character import servo_gains
+
+        g = servo_gains(body)
+        self.tv = {k: v.kv / v.kp for k, v in g.items()}  # servo damping time constants, s
+        self.torso_tv = TORSO_DAMPING_S
+        self.zmp_now = (0.0, 0.0)
         self.style = style
         self.L = body.leg_length
-        self.z_pelvis = body.hip_height - 0.008 * body.height  # slightly flexed stance knee
-        self.z_com0 = 0.56 * body.height
-        self.omega = math.sqrt(G / self.z_com0)
-        self.width = 2.0 * body.hip_half_width  # nominal step width (ankle to ankle)
-        self.heading = start_heading
-        self.feet = {s: FootState(planted_xy=ankle_xy[s], planted_yaw=start_heading) for s in "lr"}
-        self.tel = GaitTelemetry()
-        self.speed = 0.0  # the gait's current speed set point (ramped)
-        self.stand_time = 0.0
-        self.walking = False
+        self.leg = body.thigh.length + body.shank.length
+        self.z_pelvis = body.hip_height - 0.012 * body.height
+        self.omega = math.sqrt(G / (0.55 * body.height))
+        self.half_width = body.hip_half_width
         self.clearance = style.step_height_m
         self.lean = math.radians(style.torso_lean_deg)
         self.arm_scale = style.arm_swing_scale
         self.length_scale = style.step_length_scale
+        self.tel = GaitTelemetry()
+        self.speed = 0.0
+        self.cmd_speed = 0.0
+        self.speed_bias = 0.0  # m/s added to the planned speed by the integral speed control
         self.steps_taken = 0
         self.stopped_at: float | None = None
+        self.heading = start_heading
+        self.heading_des = start_heading  # where the walk should point: the commanded turning, integrated
+        self.line_anchor = (
+            0.5 * (ankle_xy["l"][0] + ankle_xy["r"][0]),
+            0.5 * (ankle_xy["l"][1] + ankle_xy["r"][1]),
+        )  # a point of the line being walked along heading_des
+        self.feet = {s: Foot(ankle_xy[s][0], ankle_xy[s][1], start_heading, 0.0) for s in "lr"}
+        mx = 0.5 * (ankle_xy["l"][0] + ankle_xy["r"][0])
+        my = 0.5 * (ankle_xy["l"][1] + ankle_xy["r"][1])
+        c0 = self._feet_centre()
+        self.x_r = [c0[0], c0[1]]  # reference centre of mass (horizontal)
+        self.xi_r = [c0[0], c0[1]]  # reference capture point
+        self.path = [mx, my, start_heading]  # the unicycle path the footsteps straddle
+        self.com_offset: tuple[float, float] | None = None  # measured COM - pelvis, filtered
+        self.lift: dict[str, tuple[float, float, float, float, float]] = {}  # x, y, z, yaw, pitch at lift-off
+        self.swing_target: Foot | None = None
+        self.plan_steps: list[Foot] = []
+        self._nominal_next = (0.0, 0.0)
+        self._plan_shift = (0.0, 0.0)
+        self._last_xi_T = None
+        self.last_step_len = 0.0
+        self._first_len = 0.0
+        self.shift_zmp = (mx, my)
+        self.stopping = False
+        self.cmd = Command()
+        self._kin = None
 
     # ------------------------------------------------------------------------------------------------
-    def _heading_frame(self, yaw: float):
-        return math.cos(yaw), math.sin(yaw)
+    def _feet_centre(self) -> tuple[float, float]:
+        a, b = self.feet["l"].cop(), self.feet["r"].cop()
+        return 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])
 
-    def _place_swing(self, m, sw, st, t_left, plan):
-        if PLACEMENT == 1:
-            return self._place_raibert(m, sw, st, t_left, plan)
-        return self._place_dcm(m, sw, st, t_left, plan)
+    def _plan_footsteps(self, stance: str, plan: StepPlan) -> list[Foot]:
+        """Footsteps after the current stance foot, alternating sides, along the commanded path."""
+        st = self.feet[stance]
+        # the path centre beside the stance foot
+        side = 1.0 if stance == "l" else -1.0
+        cx = st.x + side * self.half_width * math.sin(st.yaw)
+        cy = st.y - side * self.half_width * math.cos(st.yaw)
+        psi = st.yaw
+        # hold the walking line: the path centre is pulled part of the way back onto the line through the
+        # anchor point along the heading set point (the line is re-laid whenever the walker is turning)
+        hx, hy = math.cos(self.heading_des), math.sin(self.heading_des)
+        ax, ay = self.line_anchor
+        lat = -(cx - ax) * hy + (cy - ay) * hx
+        cx += PATH_GAIN * lat * hy
+        cy -= PATH_GAIN * lat * hx
+        out = []
+        s = other(stance)
+        if self.stopping:
+            sg = 1.0 if s == "l" else -1.0
+            return [
+                Foot(
+                    cx - sg * self.half_width * math.sin(psi),
+                    cy + sg * self.half_width * math.cos(psi),
+                    psi,
+                    0.0,
+                )
+            ]
+        length = self.last_step_len
+        for j in range(PREVIEW_STEPS):
+            # lengthen gradually from a standstill, as people do over their first two or three steps
+            length = min(plan.step_length_m, length + STEP_GROWTH * self.L)
+            # turn towards the heading set point (the commanded turning rate, integrated), a little each step
+            want = self.heading_des + self.cmd.yaw_rate_rps * plan.step_time_s * (j + 1)
+            turn = max(-MAX_TURN_PER_STEP, min(MAX_TURN_PER_STEP, wrap(want - psi)))
+            psi_new = psi + turn
+            mid = psi + 0.5 * turn
+            cx += length * math.cos(mid)
+            cy += length * math.sin(mid)
+            psi = psi_new
+            sg = 1.0 if s == "l" else -1.0
+            roll = min(1.0, length / plan.step_time_s)
+            out.append(
+                Foot(
+                    cx - sg * self.half_width * math.sin(psi),
+                    cy + sg * self.half_width * math.cos(psi),
+                    psi,
+                    roll,
+                )
+            )
+            s = other(s)
+        return out
 
-    def _place_raibert(self, m: Measured, sw: str, st: str, t_left: float, plan: StepPlan) -> tuple[float, float]:
-        """Raibert-style placement: the centre of mass at touch-down, plus half the next stance's travel,
-        plus velocity-error feedback; laterally the half step width plus sway-velocity feedback."""
-        yaw = self.heading + 0.5 * self.cmd.yaw_rate_rps * plan.step_time_s
-        c, s = math.cos(yaw), math.sin(yaw)
-        vx, vy = m.com_vel[0], m.com_vel[1]
-        vf, vl = c * vx + s * vy, -s * vx + c * vy
-        tl = max(0.0, t_left)
-        cx, cy = m.com[0] + vx * tl, m.com[1] + vy * tl
-        side = 1.0 if sw == "l" else -1.0
-        fx = K_HALF * vf * plan.step_time_s + K_V * (vf - self.speed)
-        w0 = 0.5 * LAT_W * self.width
-        vy0 = w0 * self.omega * math.tanh(0.5 * self.omega * plan.step_time_s)  # sway speed of a steady gait
-        fy = side * w0 + K_LAT * (vl - side * vy0)
-        tx, ty = cx + c * fx - s * fy, cy + s * fx + c * fy
-        p = self.feet[st].planted_xy
-        dx, dy = tx - p[0], ty - p[1]
-        fx, fy = c * dx + s * dy, -s * dx + c * dy
-        fx = min(0.9 * self.L, max(-0.5 * self.L, fx))
-        lat = min(0.5 * self.L, max(MIN_STEP_WIDTH, side * fy))
-        fy = side * lat
-        return p[0] + c * fx - s * fy, p[1] + s * fx + c * fy
+    def _advance_of(self, f: Foot, stance: str) -> float:
+        """How far footstep ``f`` lies ahead of the stance foot along the stance foot's direction."""
+        st = self.feet[stance]
+        return max(0.0, (f.x - st.x) * math.cos(st.yaw) + (f.y - st.y) * math.sin(st.yaw))
 
-    def _place_dcm(self, m: Measured, sw: str, st: str, t_left: float, plan: StepPlan) -> tuple[float, float]:
-        """Where the swing foot must land: predicted capture point at touch-down less the steady offset."""
-        w = self.omega
-        cx, cy = m.com[0], m.com[1]
-        vx, vy = m.com_vel[0], m.com_vel[1]
-        xi = (cx + vx / w, cy + vy / w)
-        p0 = self.feet[st].planted_xy
-        cy0 = self.feet[st].planted_yaw
-        p = (p0[0] + COP_FORWARD * math.cos(cy0), p0[1] + COP_FORWARD * math.sin(cy0))  # centre of pressure
-        e = math.exp(w * max(0.0, t_left))
-        xi_t = (p[0] + (xi[0] - p[0]) * e, p[1] + (xi[1] - p[1]) * e)
+    def _xi_end(self, steps: list[Foot], plan: StepPlan) -> tuple[float, float]:
+        """Capture point at the end of the current step, found backwards from the last planned footstep."""
+        if not steps:
+            return self._feet_centre()
+        if self.stopping:
+            a, b = self.feet[self.tel.stance].cop(), steps[0].cop()
+            return 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])
         T = plan.step_time_s
-        eT = math.exp(w * T)
-        yaw = self.heading + 0.5 * self.cmd.yaw_rate_rps * T
-        c, s = self._heading_frame(yaw)
-        side = 1.0 if sw == "l" else -1.0
-        bx = plan.step_length_m / (eT - 1.0)
-        by = -side * LATERAL_MARGIN * self.L / (eT + 1.0)
-        tx = xi_t[0] - (c * bx - s * by)
-        ty = xi_t[1] - (s * bx + c * by)
-        # keep the step human: limit its length and keep the feet from crossing
-        p = p0
-        dx, dy = tx - p[0], ty - p[1]
+        w = self.omega
+        e = math.exp(-w * T)
+        xi = steps[-1].cop()
+        for f in reversed(steps[:-1]):  # xi is the capture point at the end of the step on f
+            h, t = f.heel_toe()
+            rd = ((t[0] - h[0]) / T / w, (t[1] - h[1]) / T / w)  # centre-of-pressure rate / omega
+            xi = tuple(h[i] + rd[i] + (xi[i] - t[i] - rd[i]) * e for i in (0, 1))
+        return xi  # type: ignore[return-value]
+
+    def _clip_to_sole(self, foot: Foot, p: tuple[float, float]) -> tuple[float, float]:
+        c, s = math.cos(foot.yaw), math.sin(foot.yaw)
+        dx, dy = p[0] - foot.x, p[1] - foot.y
         fx, fy = c * dx + s * dy, -s * dx + c * dy
-        max_len = 0.9 * self.L
-        fx = min(max_len, max(-0.5 * self.L, fx))
-        lat = side * fy
-        lat = min(0.5 * self.L, max(MIN_STEP_WIDTH, lat))
-        fy = side * lat
-        return p[0] + c * fx - s * fy, p[1] + s * fx + c * fy
+        back = self.b.heel_behind_ankle - SOLE_MARGIN
+        front = self.b.foot_length - self.b.heel_behind_ankle - SOLE_MARGIN - 0.03
+        half = 0.5 * self.b.foot_width - SOLE_MARGIN
+        fx = max(-back, min(front, fx))
+        fy = max(-half, min(half, fy))
+        return foot.x + c * fx - s * fy, foot.y + s * fx + c * fy
 
-    def _stance_angles(self, m: Measured, side: str, pelvis_target, R_d: Mat3):
-        """Leg angles that would hold the pelvis at ``pelvis_target`` with attitude ``R_d`` over the
-        planted foot."""
-        hip_off = (0.0, (1.0 if side == "l" else -1.0) * self.b.hip_half_width, 0.0)
-        ho = matvec(R_d, hip_off)
-        hip_w = (pelvis_target[0] + ho[0], pelvis_target[1] + ho[1], pelvis_target[2] + ho[2])
-        a = m.ankle_pos[side]
-        rt = transpose(R_d)
-        a_rel = matvec(rt, (a[0] - hip_w[0], a[1] - hip_w[1], a[2] - hip_w[2]))
-        foot_rot = matmul(rt, rot_z(m.foot_yaw[side] if MEASURED_FOOT_YAW else self.feet[side].planted_yaw))
-        return leg_ik(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, side).angles
-
-    def _swing_angles(self, m: Measured, side: str, target, yaw: float, shift=(0.0, 0.0)):
-        R = m.pelvis_rot
-        hip_off = (0.0, (1.0 if side == "l" else -1.0) * self.b.hip_half_width, 0.0)
-        ho = matvec(R, hip_off)
-        p = m.pelvis_pos
-        hip_w = (p[0] + ho[0] + shift[0], p[1] + ho[1] + shift[1], p[2] + ho[2])
-        rt = transpose(R)
-        a_rel = matvec(rt, (target[0] - hip_w[0], target[1] - hip_w[1], target[2] - hip_w[2]))
-        foot_rot = matmul(rt, rot_z(yaw))
-        return leg_ik(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, side).angles
+    def _advance_pattern(self, zmp: tuple[float, float], dt: float) -> None:
+        """Integrate the pendulum pattern one tick with the centre of pressure at ``zmp``."""
+        w = self.omega
+        ew = math.exp(w * dt)
+        for i in (0, 1):
+            xi0, x0, r = self.xi_r[i], self.x_r[i], zmp[i]
+            xi1 = r + (xi0 - r) * ew
+            # x' = w (xi - x) with xi = r + (xi0 - r) e^{w t}: exact solution
+            a = xi0 - r
+            x1 = r + a * 0.5 * (ew - 1.0 / ew) + (x0 - r) / ew  # exact: r + a sinh(w dt) + (x0 - r) e^-w dt
+            self.xi_r[i], self.x_r[i] = xi1, x1
 
     # ------------------------------------------------------------------------------------------------
     def update(self, m: Measured, cmd: Command, dt: float) -> dict[str, float]:
         self.cmd = cmd
         tel = self.tel
-        # speed set point ramps like a person's (about 0.5 m/s^2)
         want = 0.0 if cmd.stop else max(0.0, cmd.speed_mps)
-        acc = 0.6 * dt
+        acc = ACCEL * dt if tel.phase == "walk" else 0.0
         self.speed += max(-acc, min(acc, want - self.speed))
-        moving = self.speed > 0.02 or abs(cmd.yaw_rate_rps) > 0.05 or not cmd.stop
-        plan = step_plan(self.speed, self.L, self.length_scale)
-        ankle_h = self.b.ankle_height
-
-        # ---- phase clock
+        self.cmd_speed = self.speed
+        # the set point never runs far ahead of the body: footsteps follow what the body can do
+        v_body = math.hypot(m.com_vel[0], m.com_vel[1])
+        self.speed = min(self.speed, v_body + SPEED_LEAD)
         if tel.phase == "stand":
-            if moving and m.t > 0.3:
-                tel.phase = "double"
+            self.speed = 0.0
+        turning = abs(cmd.yaw_rate_rps) > 0.05
+        if tel.phase == "walk":
+            self.heading_des = wrap(self.heading_des + cmd.yaw_rate_rps * dt)
+        if abs(cmd.yaw_rate_rps) > 0.02 or tel.phase != "walk":
+            self.line_anchor = (m.com[0], m.com[1])
+        # integral speed control: a walk that keeps falling short of the wanted speed plans longer steps
+        if tel.phase == "walk" and want > 0.0:
+            hc, hs = math.cos(self.heading_des), math.sin(self.heading_des)
+            v_fwd = hc * m.com_vel[0] + hs * m.com_vel[1]
+            self.speed_bias += K_I_SPEED * (self.cmd_speed - v_fwd) * dt
+            self.speed_bias = max(0.0, min(MAX_SPEED_BIAS, self.speed_bias))
+        elif tel.phase != "walk":
+            self.speed_bias = 0.0
+        plan = step_plan(self.speed * PLAN_SPEED_SCALE + self.speed_bias, self.L, self.length_scale)
+        if self.com_offset is None:
+            self.com_offset = (m.com[0] - m.pelvis_pos[0], m.com[1] - m.pelvis_pos[1])
+        else:
+            k = min(1.0, dt / 0.3)
+            ox = m.com[0] - m.pelvis_pos[0]
+            oy = m.com[1] - m.pelvis_pos[1]
+            self.com_offset = (
+                self.com_offset[0] + k * (ox - self.com_offset[0]),
+                self.com_offset[1] + k * (oy - self.com_offset[1]),
+            )
+
+        # ---- phase machine
+        if tel.phase == "stand":
+            zmp = self._feet_centre()
+            if (want > 0.0 or turning) and m.t > 0.3:
+                tel.phase = "shift"
                 tel.step_time = 0.0
-                tel.stance = "r"  # first weight shift onto the right foot, the left steps first
+                tel.stance = "r"
                 tel.plan = plan
-            stand = True
-        else:
-            stand = False
+                self.stopping = False
+                self.last_step_len = 0.0
+                self.plan_steps = self._plan_footsteps("r", plan)
+                self._first_len = self._advance_of(self.plan_steps[0], "r")
+                self._nominal_next = (self.plan_steps[0].x, self.plan_steps[0].y)
+                f0 = self.plan_steps[0]
+                self.swing_target = Foot(f0.x, f0.y, f0.yaw, f0.roll)
+                # constant centre of pressure that brings the capture point where step 0 needs it
+                xi_req = self._xi_start(plan)
+                e = math.exp(self.omega * SHIFT_S)
+                zs = [(xi_req[i] - self.xi_r[i] * e) / (1.0 - e) for i in (0, 1)]
+                self.shift_zmp = self._clip_to_support(tuple(zs))
+                zmp = self.shift_zmp
+        elif tel.phase == "shift":
             tel.step_time += dt
-        if not stand:
-            sp = tel.plan or plan
-            if tel.phase == "double" and self._lift_off_ready(m, sp):
-                tel.phase = "single"
-                sw = "l" if tel.stance == "r" else "r"
-                f = self.feet[sw]
-                a = m.ankle_pos[sw]
-                f.lift_xy, f.lift_z, f.lift_yaw = (a[0], a[1]), a[2], f.planted_yaw
-            elif tel.phase == "single":
-                t_swing = sp.step_time_s - sp.double_support_s
-                t_in = tel.step_time - self._ds_time(sp)
-                sw = "l" if tel.stance == "r" else "r"
-                if t_in >= t_swing or (t_in > 0.7 * t_swing and m.contact[sw]):
-                    # touch-down: the swing foot becomes the stance foot
-                    f = self.feet[sw]
-                    a = m.ankle_pos[sw]
-                    f.planted_xy = (a[0], a[1])
-                    f.planted_yaw = f.target_yaw
-                    tel.stance = sw
-                    tel.phase = "double"
-                    tel.step_time = 0.0
-                    tel.step_index += 1
-                    self.steps_taken += 1
-                    tel.plan = plan
-                    # standstill: stopped, slow, feet side by side
-                    if cmd.stop and self.speed < 0.05 and abs(cmd.yaw_rate_rps) < 0.05:
-                        vx, vy = m.com_vel[0], m.com_vel[1]
-                        if math.hypot(vx, vy) < 0.25 and self._feet_together():
-                            tel.phase = "stand"
-                            self.stopped_at = m.t
-
-        # ---- heading set point and pelvis attitude
-        yaw_rate = cmd.yaw_rate_rps if tel.phase != "stand" else 0.0
-        self.heading = wrap(self.heading + yaw_rate * dt)
-        st = tel.stance
-        sw = "l" if st == "r" else "r"
-        # keep the pelvis within the hips' yaw range of the planted feet
-        ref_yaw = self.feet[st].planted_yaw
-        lim = math.radians(30.0)
-        d = wrap(self.heading - ref_yaw)
-        pelvis_yaw = ref_yaw + max(-lim, min(lim, d)) if tel.phase != "stand" else self.heading
-        lean = self.lean * min(1.0, self.speed / 1.0)
-        R_d = matmul(rot_z(pelvis_yaw), rot_y(lean))
-
-        # ---- pelvis target and legs
-        px, py, _ = m.pelvis_pos
-        c, s = math.cos(pelvis_yaw), math.sin(pelvis_yaw)
-        legs: dict[str, tuple] = {}
-        if tel.phase == "stand" or (tel.phase == "double" and tel.step_index == 0):
-            # position control of the pelvis over a closed chain (both feet planted): standing still,
-            # and the start's weight shift towards the first stance foot (anticipatory adjustment)
-            fl, fr = self.feet["l"].planted_xy, self.feet["r"].planted_xy
-            mx, my = 0.5 * (fl[0] + fr[0]), 0.5 * (fl[1] + fr[1])
-            fx = 0.25 * self.b.foot_length - self.b.heel_behind_ankle  # over the middle of the feet
-            tx, ty = mx + c * fx, my + s * fx
-            if tel.phase == "double":
-                sp = tel.plan or plan
-                u = min_jerk(tel.step_time / (0.85 * self._ds_time(sp)))
-                p_st = self.feet[st].planted_xy
-                k_lat = 0.75
-                tx += u * (k_lat * (p_st[0] - mx) + c * 0.04)
-                ty += u * (k_lat * (p_st[1] - my) + s * 0.04)
-            # the pelvis is ahead of the centre of mass by the trunk's own offset: servo the COM
-            ox, oy = m.com[0] - px, m.com[1] - py
-            pelvis_t = (tx - ox, ty - oy, self.z_pelvis)
-            for side in "lr":
-                legs[side] = self._stance_angles(m, side, pelvis_t, R_d)
+            zmp = self.shift_zmp
+            if tel.step_time >= SHIFT_S:
+                tel.phase = "walk"
+                tel.step_time = 0.0
+                tel.step_index = 0
+                zmp = self.feet[tel.stance].cop()
         else:
-            pelvis_t = (px, py, self.z_pelvis)
-            if tel.phase == "double":
-                # the pelvis as high as both planted legs reach (no stiff-legged strut at heel strike)
-                z = self.z_pelvis
-                for side in "lr":
-                    a = m.ankle_pos[side]
-                    h2 = (a[0] - px) ** 2 + (a[1] - py) ** 2
-                    reach = 0.985 * (self.b.thigh.length + self.b.shank.length)
-                    z = min(z, a[2] + math.sqrt(max(0.0, reach * reach - h2)))
-                pelvis_t = (px, py, z)
-                for side in "lr":
-                    legs[side] = self._stance_angles(m, side, pelvis_t, R_d)
-                # push-off: the trailing foot (the next to swing) rolls onto its toes
-                vf = c * m.com_vel[0] + s * m.com_vel[1]
-                push = self.b.mass * G * max(0.0, min(0.15, PUSH_OFF + 0.1 * (self.speed - vf)))
-                push *= min(1.0, self.speed / 0.5)
-                a_tr = list(legs[sw])
-                # the trailing leg yields: it is unloading, and a stretched strut would push the body on
-                for i, jn in ((0, f"hip_{sw}_yaw"), (1, f"hip_{sw}_roll"), (2, f"hip_{sw}_pitch"), (3, f"knee_{sw}")):
-                    a_tr[i] = m.joint_q[jn] + TRAIL_STIFF * (a_tr[i] - m.joint_q[jn])
-                jp = f"ankle_{sw}_pitch"
-                a_tr[4] = m.joint_q[jp] + (-push + self.ankle_kv * m.joint_qd[jp]) / self.ankle_kp
-                legs[sw] = tuple(a_tr)
-            else:
+            tel.step_time += dt
+            sp = tel.plan or plan
+            T = sp.step_time_s
+            t_sw = T - sp.double_support_s
+            u_sw = (tel.step_time - 0.5 * sp.double_support_s) / t_sw
+            if tel.step_time >= T or (u_sw > EARLY_CONTACT_U and m.contact[other(tel.stance)]):
+                self._touch_down(m, plan)
                 sp = tel.plan or plan
-                t_swing = sp.step_time_s - sp.double_support_s
-                t_in = tel.step_time - self._ds_time(sp)
-                u = min(1.0, max(0.0, t_in / t_swing))
-                f = self.feet[sw]
-                if u < 0.85:
-                    f.target_xy = self._place_swing(m, sw, st, t_swing - t_in, sp)
-                    turn = wrap(self.heading + yaw_rate * (t_swing - t_in) - self.feet[st].planted_yaw)
-                    turn = max(-math.radians(40), min(math.radians(40), turn))
-                    f.target_yaw = self.feet[st].planted_yaw + turn
-                keys = swing_keys(f.lift_xy, f.target_xy, f.lift_z, ankle_h, self.clearance)
-                x, y, z = interpolate_keys(keys, u)
-                if u >= 1.0:
-                    z -= 0.01  # reach for the ground if it is late
-                yaw = f.lift_yaw + wrap(f.target_yaw - f.lift_yaw) * min(1.0, u * 1.3)
-                w = m.torso_angvel
-                kd = self.torso_kd
-                R_t = matmul(rotvec(-kd * w[0], -kd * w[1], -YAW_KD * kd * w[2]), R_d)
-                a_st = list(self._stance_angles(m, st, pelvis_t, R_t))
-                # the trunk's damping replaces the stance hip's joint damping
-                r = self.hip_kv / self.hip_kp
-                a_st[0] += YAW_KD * r * m.joint_qd[f"hip_{st}_yaw"]
-                a_st[1] += r * m.joint_qd[f"hip_{st}_roll"]
-                a_st[2] += r * m.joint_qd[f"hip_{st}_pitch"]
-                # stance ankle: centre-of-pressure control (ankle strategy), as a torque set point
-                vf = c * m.com_vel[0] + s * m.com_vel[1]
-                vl = -s * m.com_vel[0] + c * m.com_vel[1]
-                cop_f = COP_FORWARD + 0.12 * (vf - self.speed)
-                cop_f = max(-0.8 * self.b.heel_behind_ankle, min(0.6 * (self.b.foot_length - self.b.heel_behind_ankle), cop_f))
-                side_sgn = 1.0 if st == "l" else -1.0
-                cop_l = max(-0.35 * self.b.foot_width, min(0.35 * self.b.foot_width, 0.15 * vl))
-                wgt = self.b.mass * G
-                tau_pitch = -wgt * cop_f  # dorsiflexion torque moves the centre of pressure back
-                tau_roll = -side_sgn * wgt * cop_l  # eversion lifts the outer edge: the pressure moves inwards
-                kp, kv = self.ankle_kp, self.ankle_kv
-                jp, jr = f"ankle_{st}_pitch", f"ankle_{st}_roll"
-                a_st[4] = m.joint_q[jp] + (tau_pitch + kv * m.joint_qd[jp]) / kp
-                a_st[5] = m.joint_q[jr] + (tau_roll + kv * m.joint_qd[jr]) / kp
-                legs[st] = tuple(a_st)
-                a_sw = self._swing_angles(m, sw, (x, y, z), yaw)
-                # feed-forward through the position servo: target + (kv qd_des + I qdd_des) / kp, the
-                # desired joint velocity and acceleration from the trajectory a tick either side (the
-                # hip moving on with the centre of mass)
-                h = dt
-                du = h / t_swing
-                v = m.com_vel
-                if 0.0 < u < 1.0:
-                    xp, yp, zp = interpolate_keys(keys, u + du)
-                    xm, ym, zm = interpolate_keys(keys, u - du)
-                    ap = self._swing_angles(m, sw, (xp, yp, zp), yaw, (v[0] * h, v[1] * h))
-                    am = self._swing_angles(m, sw, (xm, ym, zm), yaw, (-v[0] * h, -v[1] * h))
-                    out = []
-                    for i in range(6):
-                        qd = (ap[i] - am[i]) / (2.0 * h)
-                        qdd = (ap[i] - 2.0 * a_sw[i] + am[i]) / (h * h)
-                        out.append(a_sw[i] + SWING_FF * (self.sw_kv[i] * qd + self.sw_inertia[i] * qdd) / self.sw_kp[i])
-                    legs[sw] = tuple(out)
-                else:
-                    legs[sw] = a_sw
+                T = sp.step_time_s
+                if tel.phase == "stand":
+                    zmp = self._feet_centre()
+            if tel.phase == "walk":
+                zmp = self._step_zmp(m, sp)
 
-        q: dict[str, float] = {}
-        for side in "lr":
-            a = legs[side]
-            q[f"hip_{side}_yaw"], q[f"hip_{side}_roll"], q[f"hip_{side}_pitch"] = a[0], a[1], a[2]
-            q[f"knee_{side}"], q[f"ankle_{side}_pitch"], q[f"ankle_{side}_roll"] = a[3], a[4], a[5]
+        # ---- pull the pattern gently towards the measured state (a push changes the plan)
+        k = min(1.0, OBSERVER_RATE * dt)
+        w = self.omega
+        xi_m = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)
+        for i in (0, 1):
+            self.xi_r[i] += k * (xi_m[i] - self.xi_r[i])
+            self.x_r[i] += k * (m.com[i] - self.x_r[i])
+        if tel.phase == "stand":
+            zmp = self._feet_centre()
+        self._advance_pattern(zmp, dt)
+        self.zmp_now = zmp
+        return self._joint_targets(m, plan)
 
-        # ---- arms by forward kinematics: opposite to the legs, elbows slightly bent
-        amp = self.arm_scale
-        for side, other in (("l", "r"), ("r", "l")):
-            swing = 0.5 * (q[f"hip_{other}_pitch"] - q[f"hip_{side}_pitch"])
-            q[f"shoulder_{side}_pitch"] = amp * 0.9 * swing
-            q[f"shoulder_{side}_roll"] = math.radians(4.0)
-            q[f"shoulder_{side}_yaw"] = 0.0
-            q[f"elbow_{side}"] = math.radians(12.0) + max(0.0, amp * 0.6 * swing)
+    def standing_pose(self, m: Measured) -> tuple[tuple[float, float, float], dict[str, float]]:
+        """Pelvis position and joint angles of the standing pose the controller holds (the initial state)."""
+        self.com_offset = (m.com[0] - m.pelvis_pos[0], m.com[1] - m.pelvis_pos[1])
+        q = self._joint_targets(m, step_plan(0.0, self.L, self.length_scale))
+        pelvis = self._last_pelvis
+        self.com_offset = None
+        return pelvis, q
+
+    def _xi_start(self, plan: StepPlan) -> tuple[float, float]:
+        """Capture point needed at the start of a step with the current stance foot and plan."""
+        xi_end = self._xi_end(self.plan_steps, plan)
+        r = self.feet[self.tel.stance].cop()
+        e = math.exp(-self.omega * plan.step_time_s)
+        return r[0] + (xi_end[0] - r[0]) * e, r[1] + (xi_end[1] - r[1]) * e
+
+    def _clip_to_support(self, p: tuple[float, float]) -> tuple[float, float]:
+        """Clip to the support of both soles (their common bounding box in the walking frame)."""
+        fl, fr = self.feet["l"], self.feet["r"]
+        yaw = fr.yaw + 0.5 * wrap(fl.yaw - fr.yaw)
+        c, s = math.cos(yaw), math.sin(yaw)
+        ox, oy = 0.5 * (fl.x + fr.x), 0.5 * (fl.y + fr.y)
+        lo_x, hi_x, lo_y, hi_y = math.inf, -math.inf, math.inf, -math.inf
+        for f in (fl, fr):
+            fx, fy = c * (f.x - ox) + s * (f.y - oy), -s * (f.x - ox) + c * (f.y - oy)
+            lo_x = min(lo_x, fx - self.b.heel_behind_ankle + SOLE_MARGIN)
+            hi_x = max(hi_x, fx + self.b.foot_length - self.b.heel_behind_ankle - SOLE_MARGIN - 0.03)
+            lo_y = min(lo_y, fy - 0.5 * self.b.foot_width + SOLE_MARGIN)
+            hi_y = max(hi_y, fy + 0.5 * self.b.foot_width - SOLE_MARGIN)
+        px, py = c * (p[0] - ox) + s * (p[1] - oy), -s * (p[0] - ox) + c * (p[1] - oy)
+        px, py = max(lo_x, min(hi_x, px)), max(lo_y, min(hi_y, py))
+        return ox + c * px - s * py, oy + s * px + c * py
+
+    def _step_zmp(self, m: Measured, sp: StepPlan) -> tuple[float, float]:
+        """Centre of pressure for this tick, and the swing target's adjustment (stepping strategy)."""
+        tel = self.tel
+        T = sp.step_time_s
+        st = self.feet[tel.stance]
+        if not self.plan_steps:
+            return st.cop()
+        xi_end_plan = self._xi_end(self.plan_steps, sp)
+        xi_end = (xi_end_plan[0] + self._plan_shift[0], xi_end_plan[1] + self._plan_shift[1])
+        rem = T - tel.step_time
+        w = self.omega
+        xi_m = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)  # the measured capture point
+        xi_now = tuple(DCM_FEEDBACK * xi_m[i] + (1.0 - DCM_FEEDBACK) * self.xi_r[i] for i in (0, 1))
+        # the stance foot's centre of pressure rolls from heel to toe; the capture-point law shifts that roll
+        h, t = st.heel_toe()
+        u = min(1.0, max(0.0, tel.step_time / T))
+        r_nom = (h[0] + (t[0] - h[0]) * u, h[1] + (t[1] - h[1]) * u)
+        rd = ((t[0] - h[0]) / T / w, (t[1] - h[1]) / T / w)
+        if rem < 0.03:
+            zmp = self._clip_to_sole(st, r_nom)
+        else:
+            e = math.exp(self.omega * rem)
+            shift = tuple(
+                (xi_end[i] - t[i] - rd[i] - (xi_now[i] - r_nom[i] - rd[i]) * e) / (1.0 - e) for i in (0, 1)
+            )
+            zmp = self._clip_to_sole(st, (r_nom[0] + shift[0], r_nom[1] + shift[1]))
+        # what the clipped centre of pressure cannot do, the next footstep does
+        if rem > 0.0 and tel.step_time < T - 0.5 * sp.double_support_s - ADJUST_STOP_S:
+            e = math.exp(self.omega * rem)
+            # predicted capture point at touch-down with the centre of pressure rolling on from ``zmp``
+            end = (zmp[0] + (t[0] - r_nom[0]), zmp[1] + (t[1] - r_nom[1]))
+            end = self._clip_to_sole(st, end)
+            xi_T = tuple(end[i] + rd[i] + (xi_m[i] - zmp[i] - rd[i]) * e for i in (0, 1))
+            self._last_xi_T = xi_T
+            nominal = self.swing_target
+            base = self._nominal_next
+            # the whole plan moves with the capture point: the next footstep lands where the body can use it
+            ex, ey = xi_T[0] - xi_end_plan[0], xi_T[1] - xi_end_plan[1]
+            # split into the walking direction and sideways; correct each partly (the prediction is a model)
+            mc0, ms0 = math.cos(st.yaw), math.sin(st.yaw)
+            ef, el = mc0 * ex + ms0 * ey, -ms0 * ex + mc0 * ey
+            ef *= STEP_GAIN_FWD
+            el *= STEP_GAIN_LAT
+            dx, dy = mc0 * ef - ms0 * el, ms0 * ef + mc0 * el
+            # and a little short of it: the capture point must stay ahead of the next sole's heel whatever
+            # the landing costs
+            mc, ms = math.cos(st.yaw), math.sin(st.yaw)
+            # speed feedback: a walker slower than wanted steps shorter (and so speeds up), and faster longer
+            vf = mc * m.com_vel[0] + ms * m.com_vel[1]
+            mg = STEP_MARGIN * min(1.0, self.speed / 1.0) + K_SPEED * (self.cmd_speed - vf)
+            nominal.x, nominal.y = base[0] + dx - mg * mc, base[1] + dy - mg * ms
+            self._plan_shift = (dx, dy)
+            self._keep_feet_apart(nominal, st, tel.stance)
+        return zmp
+
+    def _keep_feet_apart(self, f: Foot, st: Foot, stance: str) -> None:  # noqa: D401
+        """The swing foot may come close to the stance foot's line but never cross it."""
+        c, s = math.cos(st.yaw), math.sin(st.yaw)
+        dx, dy = f.x - st.x, f.y - st.y
+        fx, fy = c * dx + s * dy, -s * dx + c * dy
+        side = 1.0 if stance == "r" else -1.0  # the swing foot is to the left of a right stance foot
+        lat = max(0.05, min(0.6 * self.L, side * fy))
+        fx = max(-0.4 * self.L, min(MAX_REACH * self.L, fx))
+        fy = side * lat
+        f.x, f.y = st.x + c * fx - s * fy, st.y + s * fx + c * fy
+
+    def _touch_down(self, m: Measured, plan: StepPlan) -> None:
+        tel = self.tel
+        sw = other(tel.stance)
+        a = m.ankle_pos[sw]
+        tg = self.swing_target
+        landed = Foot(a[0], a[1], m.foot_yaw[sw], tg.roll if tg else 0.0)  # where and how it really landed
+        self.feet[sw] = landed
+        # each step starts the pattern from where the body really is: errors do not pile up
+        w = self.omega
+        k = RESET_BLEND
+        self.x_r = [self.x_r[i] + k * (m.com[i] - self.x_r[i]) for i in (0, 1)]
+        xi_m = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)
+        self.xi_r = [self.xi_r[i] + k * (xi_m[i] - self.xi_r[i]) for i in (0, 1)]
+        self.lift.pop(sw, None)
+        tel.stance = sw
+        tel.step_time = 0.0
+        tel.step_index += 1
+        self.steps_taken += 1
+        tel.plan = plan
+        if self.stopping:
+            tel.phase = "stand"
+            self.stopped_at = m.t
+            self.plan_steps = []
+            return
+        self.stopping = self.cmd.stop and self.speed < 0.08 and abs(self.cmd.yaw_rate_rps) < 0.05
+        # the step just taken (along the path): where the next steps grow from
+        self.last_step_len = self._first_len
+        self._plan_shift = (0.0, 0.0)
+        self.plan_steps = self._plan_footsteps(sw, plan)
+        self._first_len = self._advance_of(self.plan_steps[0], sw) if self.plan_steps else 0.0
+        self._nominal_next = (self.plan_steps[0].x, self.plan_steps[0].y)
+        f0 = self.plan_steps[0]
+        self.swing_target = Foot(f0.x, f0.y, f0.yaw, f0.roll)
+
+    # ------------------------------------------------------------------------------------------------
+    def _joint_targets(self, m: Measured, plan: StepPlan) -> dict[str, float]:
+        tel = self.tel
+        sp = tel.plan or plan
+        T, Tds = sp.step_time_s, sp.double_support_s
+        st = tel.stance
+        sw = other(st)
+        swing_u = None
+        if tel.phase == "walk":
+            t_sw = T - Tds
+            swing_u = (tel.step_time - 0.5 * Tds) / t_sw
+        # foot poses: planted (flat, or heel rising before toe-off) and swinging
+        poses: dict[str, tuple[float, float, float, float, float]] = {}
+        for s in "lr":
+            f = self.feet[s]
+            if MEASURED_FEET and tel.phase == "walk":
+                # a planted foot is where it is: the legs' IK starts from the real foot (it may have slipped)
+                a = m.ankle_pos[s]
+                f.x, f.y, f.yaw = a[0], a[1], m.foot_yaw[s]
+            poses[s] = (f.x, f.y, self.b.ankle_height, f.yaw, 0.0)
+        if swing_u is not None:
+            if swing_u < 0.0:
+                # the trailing foot, still down: heel rises about the toes
+                t_to_lift = -swing_u * (T - Tds)
+                rise = min(HEEL_RISE_S, Tds)
+                if t_to_lift < rise and self.speed > 0.2:
+                    th = HEEL_RISE_MAX * min(1.0, self.speed / 1.2) * (1.0 - t_to_lift / rise)
+                    poses[sw] = self._toe_pivot(self.feet[sw], th)
+                self.lift[sw] = poses[sw]
+            elif swing_u <= 1.0:
+                if sw not in self.lift:
+                    self.lift[sw] = poses[sw]
+                poses[sw] = self._swing_pose(sw, swing_u)
+            else:
+                poses[sw] = self._swing_pose(sw, 1.0) if sw in self.lift else poses[sw]
+        # trailing heel rise before the step boundary too (the next step's swing foot is this stance foot)
+        if tel.phase == "walk" and swing_u is not None and swing_u > 0.0:
+            t_to_lift = (T - tel.step_time) + 0.5 * Tds
+            rise = min(HEEL_RISE_S, Tds)
+            if t_to_lift < rise and self.speed > 0.2:
+                th = HEEL_RISE_MAX * min(1.0, self.speed / 1.2) * (1.0 - t_to_lift / rise)
+                poses[st] = self._toe_pivot(self.feet[st], th)
+
+        if tel.phase == "walk" and EXECUTE_MEASURED:
+            return self._walk_targets(m, sp, poses, swing_u)
+        # pelvis: upright, yaw between the feet, dipping in double support, placed so that the whole body's
+        # centre of mass (of the planned pose, not the measured one) is where the pattern wants it
+        yl, yr = poses["l"][3], poses["r"][3]
+        pelvis_yaw = yr + 0.5 * wrap(yl - yr)
+        lean = self.lean * min(1.0, self.speed / 1.0)
+        R = matmul(rot_z(pelvis_yaw), rot_y(lean))
+        pz = self._pelvis_height(sp, poses)
+        off = self.com_offset or (0.0, 0.0)
+        px, py = self.x_r[0] - off[0], self.x_r[1] - off[1]
+        q = self._pose(px, py, pz, R, poses)
+        if self._kin is not None:
+            for _ in range(2):
+                cx, cy = self._planned_com(px, py, pz, pelvis_yaw, lean, q)
+                px += self.x_r[0] - cx
+                py += self.x_r[1] - cy
+                q = self._pose(px, py, pz, R, poses)
+        self._last_pelvis = (px, py, pz)
+        self.heading = pelvis_yaw
         return q
 
-    def _lift_off_ready(self, m: Measured, sp: StepPlan) -> bool:
-        """End of double support. The first lift-off waits for the weight shift: the capture point well
-        towards the stance foot (or a time limit)."""
-        if self.tel.step_index > 0:
-            return self.tel.step_time >= sp.double_support_s
-        fl, fr = self.feet["l"].planted_xy, self.feet["r"].planted_xy
-        p = self.feet[self.tel.stance].planted_xy
-        mx, my = 0.5 * (fl[0] + fr[0]), 0.5 * (fl[1] + fr[1])
-        ax, ay = p[0] - mx, p[1] - my
-        n = math.hypot(ax, ay)
-        xi = (m.com[0] + m.com_vel[0] / self.omega - mx, m.com[1] + m.com_vel[1] / self.omega - my)
-        shift = (xi[0] * ax + xi[1] * ay) / n
-        return shift >= START_SHIFT_FRACTION * n or self.tel.step_time >= 1.5 * START_SHIFT_S
+    def _walk_targets(self, m: Measured, sp: StepPlan, poses, swing_u: float | None) -> dict[str, float]:
+        """Walking: the body where it really is, the trunk upright through the stance hip, the centre of
+        pressure of the stance sole set by the ankle (torque set point), the swing foot steered in the world."""
+        tel = self.tel
+        st, sw = tel.stance, other(tel.stance)
+        yl, yr = poses["l"][3], poses["r"][3]
+        pelvis_yaw = yr + 0.5 * wrap(yl - yr)
+        lean = self.lean * min(1.0, self.speed / 1.0)
+        R_d = matmul(rot_z(pelvis_yaw), rot_y(lean))
+        pz = self._pelvis_height(sp, poses)
+        px, py = m.pelvis_pos[0], m.pelvis_pos[1]
+        q = self._pose(px, py, pz, R_d, poses)
+        single = swing_u is not None and 0.0 <= swing_u <= 1.0
+        # the legs on the ground are springs, not dampers: cancel the servo damping (it would brake the body
+        # vaulting over them) and damp the trunk's attitude instead (SIMBICON-style torso control)
+        R = m.pelvis_rot
+        w = m.torso_angvel
+        wl = (
+            R[0][0] * w[0] + R[1][0] * w[1] + R[2][0] * w[2],
+            R[0][1] * w[0] + R[1][1] * w[1] + R[2][1] * w[2],
+        )
+        for s in ((st,) if single else ("l", "r")) if CANCEL_STANCE_DAMPING else ():
+            for j, grp in (
+                (f"hip_{s}_yaw", "hip"),
+                (f"hip_{s}_roll", "hip"),
+                (f"hip_{s}_pitch", "hip"),
+                (f"knee_{s}", "knee"),
+                (f"ankle_{s}_pitch", "ankle"),
+                (f"ankle_{s}_roll", "ankle"),
+            ):
+                q[j] += self.tv[grp] * m.joint_qd[j]
+            sg = 1.0 if s == "l" else -1.0
+            q[f"hip_{s}_pitch"] -= self.torso_tv * wl[1]
+            q[f"hip_{s}_roll"] += sg * self.torso_tv * wl[0]
+        if single:
+            # swing leg against the measured pelvis: the foot goes where it was planned in the world
+            R = m.pelvis_rot
+            rt = transpose(R)
+            x, y, z, yaw, pitch = poses[sw]
+            hip = matvec(R, (0.0, (1.0 if sw == "l" else -1.0) * self.half_width, 0.0))
+            p = m.pelvis_pos
+            a_rel = matvec(rt, (x - p[0] - hip[0], y - p[1] - hip[1], z - p[2] - hip[2]))
+            foot_rot = matmul(rt, matmul(rot_z(yaw), rot_y(pitch)))
+            a = leg_ik(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, sw).angles
+            q[f"hip_{sw}_yaw"], q[f"hip_{sw}_roll"], q[f"hip_{sw}_pitch"] = a[0], a[1], a[2]
+            q[f"knee_{sw}"], q[f"ankle_{sw}_pitch"], q[f"ankle_{sw}_roll"] = a[3], a[4], a[5]
+            # stance ankle: centre of pressure where the capture-point law wants it
+            f = self.feet[st]
+            c, s_ = math.cos(f.yaw), math.sin(f.yaw)
+            a3 = m.ankle_pos[st]
+            dx, dy = self.zmp_now[0] - a3[0], self.zmp_now[1] - a3[1]
+            cop_f, cop_l = c * dx + s_ * dy, -s_ * dx + c * dy
+            wgt = self.b.mass * G
+            side = 1.0 if st == "l" else -1.0
+            tau_pitch = -wgt * cop_f  # dorsiflexion moves the pressure to the heel
+            tau_roll = -side * wgt * cop_l  # eversion lifts the outer edge: the pressure moves inwards
+            kp, kv = self.ankle_kp, self.ankle_kv
+            jp, jr = f"ankle_{st}_pitch", f"ankle_{st}_roll"
+            q[jp] = m.joint_q[jp] + (tau_pitch + kv * m.joint_qd[jp]) / kp
+            q[jr] = m.joint_q[jr] + (tau_roll + kv * m.joint_qd[jr]) / kp
+        self._last_pelvis = (px, py, pz)
+        self.heading = pelvis_yaw
+        return q
 
-    def _ds_time(self, sp: StepPlan) -> float:
-        """Double support before this step's swing: longer for the first step (the weight shift)."""
-        return START_SHIFT_S if self.tel.step_index == 0 else sp.double_support_s
+    def _pose(self, px: float, py: float, pz: float, R: Mat3, poses) -> dict[str, float]:
+        """Joint angles: legs by the analytic IK of the feet relative to the pelvis; arms by forward kinematics,
+        opposite to the legs."""
+        q: dict[str, float] = {}
+        rt = transpose(R)
+        for s in "lr":
+            x, y, z, yaw, pitch = poses[s]
+            hip = matvec(R, (0.0, (1.0 if s == "l" else -1.0) * self.half_width, 0.0))
+            a_rel = matvec(rt, (x - px - hip[0], y - py - hip[1], z - pz - hip[2]))
+            foot_rot = matmul(rt, matmul(rot_z(yaw), rot_y(pitch)))
+            a = leg_ik(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, s).angles
+            q[f"hip_{s}_yaw"], q[f"hip_{s}_roll"], q[f"hip_{s}_pitch"] = a[0], a[1], a[2]
+            q[f"knee_{s}"], q[f"ankle_{s}_pitch"], q[f"ankle_{s}_roll"] = a[3], a[4], a[5]
+        amp = self.arm_scale
+        for s, o in (("l", "r"), ("r", "l")):
+            swing = 0.5 * (q[f"hip_{o}_pitch"] - q[f"hip_{s}_pitch"])
+            q[f"shoulder_{s}_pitch"] = amp * 0.8 * swing
+            q[f"shoulder_{s}_roll"] = math.radians(5.0)
+            q[f"shoulder_{s}_yaw"] = 0.0
+            q[f"elbow_{s}"] = math.radians(15.0) + max(0.0, amp * 0.6 * swing)
+        return q
+
+    def attach_model(self, model) -> None:
+        """Give the controller the character's MjModel so it can place the planned pose's centre of mass."""
+        import mujoco
+
+        self._mj = mujoco
+        self._kin_model = model
+        self._kin = mujoco.MjData(model)
+        self._kin_adr = {
+            mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j): int(model.jnt_qposadr[j])
+            for j in range(model.njnt)
+        }
+        self._kin_items = [(a, n) for n, a in self._kin_adr.items() if n != "root"]
+        self._torso = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "torso")
+
+    def _planned_com(self, px, py, pz, yaw, pitch, q) -> tuple[float, float]:
+        d = self._kin
+        qp = d.qpos
+        qp[0], qp[1], qp[2] = px, py, pz
+        # quaternion of rot_z(yaw) * rot_y(pitch)
+        cz, sz, cy, sy = (
+            math.cos(0.5 * yaw),
+            math.sin(0.5 * yaw),
+            math.cos(0.5 * pitch),
+            math.sin(0.5 * pitch),
+        )
+        qp[3], qp[4], qp[5], qp[6] = cz * cy, -sz * sy, cz * sy, sz * cy
+        for a, n in self._kin_items:
+            qp[a] = q[n]
+        self._mj.mj_kinematics(self._kin_model, d)
+        self._mj.mj_comPos(self._kin_model, d)
+        c = d.subtree_com[self._torso]
+        return float(c[0]), float(c[1])
+
+    def _toe_pivot(self, f: Foot, th: float) -> tuple[float, float, float, float, float]:
+        """Ankle pose of a foot rotated by ``th`` (heel up) about its toe edge on the ground."""
+        toe = self.b.foot_length - self.b.heel_behind_ankle
+        h = self.b.ankle_height
+        # ankle relative to the toe edge: (-toe, h) in the foot's sagittal plane; rotate by th (heel up)
+        ax = -toe * math.cos(th) + h * math.sin(th)
+        az = toe * math.sin(th) + h * math.cos(th)
+        dx = toe + ax
+        return (f.x + dx * math.cos(f.yaw), f.y + dx * math.sin(f.yaw), az, f.yaw, th)
+
+    def _swing_pose(self, sw: str, u: float) -> tuple[float, float, float, float, float]:
+        lx, ly, lz, lyaw, lpitch = self.lift[sw]
+        tgt = self.swing_target or self.feet[sw]
+        keys = swing_keys((lx, ly), (tgt.x, tgt.y), lz, self.b.ankle_height, self.clearance)
+        # forwards by 85 % of the swing, then straight down: the foot never scuffs the floor moving
+        x, y, _ = interpolate_keys(keys, min(1.0, u / SWING_FORWARD_END))
+        uc = min(1.0, u) ** 0.7
+        z = lz + (self.b.ankle_height - lz) * min_jerk(u) + self.clearance * 4.0 * uc * (1.0 - uc)
+        if u >= 1.0:
+            z -= 0.005  # reach for the ground if it is late
+        k = min_jerk(min(1.0, u / 0.8))
+        yaw = lyaw + wrap(tgt.yaw - lyaw) * k
+        pitch = lpitch * max(0.0, 1.0 - u / 0.45) + math.radians(6.0) * math.sin(math.pi * min(1.0, u)) * 0.0
+        return (x, y, z, yaw, pitch)
+
+    def _pelvis_height(self, sp: StepPlan, poses) -> float:
+        """Pelvis height: highest at mid-stance, dipping smoothly into each double support by as much as the
+        step's length needs for the legs to reach both feet."""
+        tel = self.tel
+        top = self.z_pelvis
+        if tel.phase != "walk":
+            return top
+        half = 0.5 * sp.step_length_m
+        reach = 0.97 * self.leg
+        z_ds = self.b.ankle_height + math.sqrt(max(0.0, reach * reach - half * half)) + 0.01 * self.speed
+        dip = max(0.0, top - z_ds)
+        ph = 2.0 * math.pi * tel.step_time / sp.step_time_s
+        return top - dip * 0.5 * (1.0 + math.cos(ph))
 
     def _feet_together(self) -> bool:
-        fl, fr = self.feet["l"].planted_xy, self.feet["r"].planted_xy
-        c, s = math.cos(self.heading), math.sin(self.heading)
-        dx, dy = fl[0] - fr[0], fl[1] - fr[1]
-        return abs(c * dx + s * dy) < 0.12 * self.L
+        return self.tel.phase == "stand"

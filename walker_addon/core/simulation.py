@@ -89,6 +89,18 @@ class Simulation:
             n: (int(m.jnt_qposadr[m.joint(n).id]), int(m.jnt_dofadr[m.joint(n).id]))
             for n in self.ankle_joints
         }
+        # start in the controller's own standing pose (knees as it holds them), soles on the floor
+        self.step = 0
+        self._last_com = d.subtree_com[self.torso_id].copy()
+        self._com_vel = np.zeros(3)
+        self.controller.attach_model(m)
+        pelvis, q0 = self.controller.standing_pose(self._measure())
+        d.qpos[0:3] = pelvis
+        for name, i in self.act_index.items():
+            d.qpos[self.act_qadr[i]] = q0[name]
+        mujoco.mj_forward(m, d)
+        self.qpos0 = d.qpos.copy()
+        self.standing_height = float(d.xpos[self.torso_id, 2])
         self.navigator = make_navigator(scenario, self.body)
         self.plan = self.navigator.plan_xy
 

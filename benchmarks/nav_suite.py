@@ -1,0 +1,87 @@
+"""The navigation scenario suite through the full physics simulation (issue: navigation).
+
+    uv run python -m benchmarks.nav_suite [--seed 0] [--jobs 2] [--only CATEGORY]
+
+For each category of :func:`walker_addon.core.planner.suite.make_suite` (goals at bearings 0-180 deg both
+sides, one obstacle on the line, walls, obstacles near start or goal, random fields, U-traps, unreachable
+goals) it prints: scenarios, reached (no fall, no obstacle contact), falls, collisions, timeouts, unreachable
+reported, and the walked centre-of-mass path over the shortest collision-free path (median, max).
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import statistics
+import time
+from collections import defaultdict
+
+from walker_addon.core.planner.suite import make_suite, shortest_length
+from walker_addon.core.scenario import parse_scenario
+from walker_addon.core.simulation import simulate
+
+
+def run_entry(entry: dict) -> dict:
+    sc = parse_scenario(entry["scenario"])
+    t0 = time.perf_counter()
+    res = simulate(sc)
+    s = res.summary
+    out = {
+        "name": entry["name"],
+        "category": entry["category"],
+        "feasible": entry["feasible"],
+        "status": s["status"],
+        "collided": s["collided"],
+        "wall_s": time.perf_counter() - t0,
+        "sim_s": s["sim_time_s"],
+        "ratio": None,
+    }
+    if s["status"] == "reached" and entry["feasible"]:
+        from walker_addon.core.planner import half_width_for_height
+
+        best = shortest_length(
+            sc.start.position, sc.goal.position, sc.waypoints, sc.obstacles, half_width_for_height(sc.walker.height_m)
+        )
+        if best == best and best > 0:
+            out["ratio"] = s["path_length_m"] / best
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--only", default=None)
+    args = ap.parse_args()
+    suite = [e for e in make_suite(args.seed) if args.only is None or e["category"] == args.only]
+    with mp.Pool(args.jobs) as pool:
+        rows = pool.map(run_entry, suite)
+    by = defaultdict(list)
+    for r in rows:
+        by[r["category"]].append(r)
+    print(
+        f"{'category':28s} {'n':>3s} {'reached':>8s} {'fell':>5s} {'hit':>4s} {'timeout':>7s} {'unreach':>7s} {'ratio med/max':>14s}"
+    )
+    tot_ok = tot_feas = 0
+    for cat, rs in by.items():
+        feas = [r for r in rs if r["feasible"]]
+        ok = [r for r in feas if r["status"] == "reached" and not r["collided"]]
+        ratios = [r["ratio"] for r in ok if r["ratio"] is not None]
+        unre = sum(r["status"] == "unreachable" for r in rs if not r["feasible"])
+        tot_ok += len(ok)
+        tot_feas += len(feas)
+        rr = f"{statistics.median(ratios):.2f}/{max(ratios):.2f}" if ratios else "-"
+        print(
+            f"{cat:28s} {len(rs):3d} {len(ok):4d}/{len(feas):<3d} {sum(r['status'] == 'fell' for r in rs):5d} "
+            f"{sum(r['collided'] for r in rs):4d} {sum(r['status'] == 'timeout' for r in rs):7d} "
+            f"{unre:3d}/{len(rs) - len(feas):<3d} {rr:>14s}"
+        )
+    wall = sum(r["wall_s"] for r in rows)
+    sim = sum(r["sim_s"] for r in rows)
+    print(
+        f"feasible reached without fall or contact: {tot_ok}/{tot_feas}; {sim:.0f} s simulated in {wall:.0f} s"
+    )
+
+
+if __name__ == "__main__":
+    main()

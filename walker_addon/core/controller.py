@@ -1,24 +1,27 @@
-"""The walking controller: footsteps -> centre-of-mass pattern -> leg IK -> joint servo targets.
+"""The walking controller: footsteps -> capture-point plan -> leg IK and ankle torque -> joint servo targets.
 
 One call of :meth:`WalkController.update` per control tick reads the measured state and returns the 20 servo
-targets. Only the joint servos act on the body; balance comes from where the feet go and how the body is
-moved over them.
+targets. Only the joint servos act on the body; balance comes from where the feet go and how hard the stance
+ankle presses (SPEC.md: the paper had no balance feedback; this is what the product adds).
 
-The walk (paper, section 5, with what it lacked):
-
-- Footsteps are laid a few steps ahead from the commanded speed and turning rate (a unicycle path with the
-  feet either side of it; turning on the spot is the same with no forward advance). Step length and
-  cadence follow :func:`walker_addon.core.gait.step_plan`, the human norms.
-- The centre of mass follows the divergent component of motion (capture point) of the linear inverted
-  pendulum planned through those footsteps (Englsberger et al. 2015): the capture point at the end of each
-  step is found backwards from the last planned step, and within a step the centre of pressure is chosen so
-  that the capture point arrives where the plan needs it. Where that centre of pressure would leave the
-  foot, it is clipped to the sole (ankle strategy) and the next footstep moves by what is left (stepping
-  strategy). The reference is pulled gently towards the measured state, so a push changes the plan.
-- The legs' joint angles are the paper's analytic IK (:mod:`walker_addon.core.ik`) of the planned feet
-  relative to the planned pelvis, so the stance legs carry the body along the pattern and the swing leg
-  carries the foot along its 13-key-position path. The trailing heel rises before toe-off, the pelvis
-  dips in double support, the arms swing opposite to the legs by forward kinematics.
+- Footsteps are laid a few steps ahead from the commanded speed and turning rate, either side of a walking
+  line held along the heading set point; turning on the spot is the same with no forward advance. Step
+  length and cadence follow :func:`walker_addon.core.gait.step_plan`, the human norms, lengthening over the
+  first steps from a standstill.
+- The divergent component of motion (capture point, xi = com + v / omega) of the linear inverted pendulum is
+  planned backwards from the last footstep, with each sole's centre of pressure rolling from heel to ball
+  (Englsberger et al. 2015). Each tick the centre of pressure that brings the *measured* capture point to the
+  plan's end-of-step value is computed, clipped to the sole and produced by the stance ankle as a torque set
+  point (ankle strategy); what the sole cannot do, the next footstep does (stepping strategy), and the rest
+  of the plan moves with it.
+- The legs' joint angles are the paper's analytic IK (:mod:`walker_addon.core.ik`): the stance leg holds the
+  pelvis at its height and upright attitude over the real position of the body (the trunk is kept upright
+  through the stance hip, as in SIMBICON), the swing leg carries the foot along its path through the swing's
+  key positions (the 13 per cycle of :mod:`walker_addon.core.gait`) against the measured pelvis, so it lands
+  where it was planned in the world. The trailing heel rises before toe-off, the pelvis dips in double
+  support, the arms swing opposite to the legs by forward kinematics.
+- Standing, and the start's weight shift onto the first stance foot, are position control of the whole pose
+  over the pendulum's planned centre of mass (both feet down: a closed chain).
 """
 
 from __future__ import annotations
@@ -39,8 +42,6 @@ COP_TOE = 0.106  # and at its end (ball of the foot)
 SOLE_MARGIN = 0.02  # m kept inside the sole's edges when moving the centre of pressure
 MAX_TURN_PER_STEP = math.radians(40.0)
 STEP_GROWTH = 0.3  # leg lengths: how much longer each step may be than the last, starting
-TORSO_DAMPING_S = 0.004  # s: trunk attitude damping through the stance hip, as a share of its stiffness
-RESET_BLEND = 1.0  # share of the measured state the pattern restarts from at each touch-down
 SWING_FORWARD_END = 0.938  # share of the swing by which the foot has come forwards
 EARLY_CONTACT_U = 0.637  # a swing foot that touches down after this share of the swing ends the step
 STEP_MARGIN = 0.094  # m: footsteps land this much short of where the pendulum says
@@ -48,19 +49,10 @@ STEP_GAIN_FWD = 0.905  # share of the predicted capture-point error taken up by 
 STEP_GAIN_LAT = 0.718
 PATH_GAIN = 0.3  # share of the sideways drift off the walking line corrected per step
 K_SPEED = 0.165  # s: footstep shortening per m/s of missing speed
-MEASURED_FEET = False
-K_I_SPEED = 0.0  # 1/s: integral gain of the speed control
-MAX_SPEED_BIAS = 0.8
-PLAN_SPEED_SCALE = 1.0  # footsteps are laid for this times the wanted speed (losses the model lacks)
 ACCEL = 0.27  # m/s^2: the gait's speed set point changes at most this fast
-CANCEL_STANCE_DAMPING = False
-EXECUTE_MEASURED = True  # walk on the measured state (ankle strategy) rather than track the pattern
-DCM_FEEDBACK = 1.0  # share of the measured capture point in choosing the centre of pressure
 ADJUST_STOP_S = 0.08  # s before touch-down after which the swing target stays put
 SPEED_LEAD = 1.334  # m/s: how far the gait's speed set point may lead the body's
 MAX_REACH = 0.75  # leg lengths: the longest step ahead of the stance ankle
-MAX_STEP_ADJUST = 0.4  # m: the most a footstep moves to catch the capture point
-OBSERVER_RATE = 0.0
 HEEL_RISE_S = 0.18  # the trailing heel lifts this long before toe-off
 HEEL_RISE_MAX = math.radians(22.0)
 
@@ -148,11 +140,6 @@ class WalkController:
     ) -> None:
         self.b = body
         self.ankle_kp, self.ankle_kv = ankle_kp, ankle_kv
-        from .character import servo_gains
-
-        g = servo_gains(body)
-        self.tv = {k: v.kv / v.kp for k, v in g.items()}  # servo damping time constants, s
-        self.torso_tv = TORSO_DAMPING_S
         self.zmp_now = (0.0, 0.0)
         self.style = style
         self.L = body.leg_length
@@ -167,7 +154,6 @@ class WalkController:
         self.tel = GaitTelemetry()
         self.speed = 0.0
         self.cmd_speed = 0.0
-        self.speed_bias = 0.0  # m/s added to the planned speed by the integral speed control
         self.steps_taken = 0
         self.stopped_at: float | None = None
         self.heading = start_heading
@@ -317,15 +303,7 @@ class WalkController:
             self.heading_des = wrap(self.heading_des + cmd.yaw_rate_rps * dt)
         if abs(cmd.yaw_rate_rps) > 0.02 or tel.phase != "walk":
             self.line_anchor = (m.com[0], m.com[1])
-        # integral speed control: a walk that keeps falling short of the wanted speed plans longer steps
-        if tel.phase == "walk" and want > 0.0:
-            hc, hs = math.cos(self.heading_des), math.sin(self.heading_des)
-            v_fwd = hc * m.com_vel[0] + hs * m.com_vel[1]
-            self.speed_bias += K_I_SPEED * (self.cmd_speed - v_fwd) * dt
-            self.speed_bias = max(0.0, min(MAX_SPEED_BIAS, self.speed_bias))
-        elif tel.phase != "walk":
-            self.speed_bias = 0.0
-        plan = step_plan(self.speed * PLAN_SPEED_SCALE + self.speed_bias, self.L, self.length_scale)
+        plan = step_plan(self.speed, self.L, self.length_scale)
         if self.com_offset is None:
             self.com_offset = (m.com[0] - m.pelvis_pos[0], m.com[1] - m.pelvis_pos[1])
         else:
@@ -381,13 +359,6 @@ class WalkController:
             if tel.phase == "walk":
                 zmp = self._step_zmp(m, sp)
 
-        # ---- pull the pattern gently towards the measured state (a push changes the plan)
-        k = min(1.0, OBSERVER_RATE * dt)
-        w = self.omega
-        xi_m = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)
-        for i in (0, 1):
-            self.xi_r[i] += k * (xi_m[i] - self.xi_r[i])
-            self.x_r[i] += k * (m.com[i] - self.x_r[i])
         if tel.phase == "stand":
             zmp = self._feet_centre()
         self._advance_pattern(zmp, dt)
@@ -438,7 +409,7 @@ class WalkController:
         rem = T - tel.step_time
         w = self.omega
         xi_m = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)  # the measured capture point
-        xi_now = tuple(DCM_FEEDBACK * xi_m[i] + (1.0 - DCM_FEEDBACK) * self.xi_r[i] for i in (0, 1))
+        xi_now = xi_m
         # the stance foot's centre of pressure rolls from heel to toe; the capture-point law shifts that roll
         h, t = st.heel_toe()
         u = min(1.0, max(0.0, tel.step_time / T))
@@ -501,10 +472,8 @@ class WalkController:
         self.feet[sw] = landed
         # each step starts the pattern from where the body really is: errors do not pile up
         w = self.omega
-        k = RESET_BLEND
-        self.x_r = [self.x_r[i] + k * (m.com[i] - self.x_r[i]) for i in (0, 1)]
-        xi_m = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)
-        self.xi_r = [self.xi_r[i] + k * (xi_m[i] - self.xi_r[i]) for i in (0, 1)]
+        self.x_r = [m.com[0], m.com[1]]
+        self.xi_r = [m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w]
         self.lift.pop(sw, None)
         tel.stance = sw
         tel.step_time = 0.0
@@ -541,10 +510,6 @@ class WalkController:
         poses: dict[str, tuple[float, float, float, float, float]] = {}
         for s in "lr":
             f = self.feet[s]
-            if MEASURED_FEET and tel.phase == "walk":
-                # a planted foot is where it is: the legs' IK starts from the real foot (it may have slipped)
-                a = m.ankle_pos[s]
-                f.x, f.y, f.yaw = a[0], a[1], m.foot_yaw[s]
             poses[s] = (f.x, f.y, self.b.ankle_height, f.yaw, 0.0)
         if swing_u is not None:
             if swing_u < 0.0:
@@ -569,7 +534,7 @@ class WalkController:
                 th = HEEL_RISE_MAX * min(1.0, self.speed / 1.2) * (1.0 - t_to_lift / rise)
                 poses[st] = self._toe_pivot(self.feet[st], th)
 
-        if tel.phase == "walk" and EXECUTE_MEASURED:
+        if tel.phase == "walk":
             return self._walk_targets(m, sp, poses, swing_u)
         # pelvis: upright, yaw between the feet, dipping in double support, placed so that the whole body's
         # centre of mass (of the planned pose, not the measured one) is where the pattern wants it
@@ -604,27 +569,6 @@ class WalkController:
         px, py = m.pelvis_pos[0], m.pelvis_pos[1]
         q = self._pose(px, py, pz, R_d, poses)
         single = swing_u is not None and 0.0 <= swing_u <= 1.0
-        # the legs on the ground are springs, not dampers: cancel the servo damping (it would brake the body
-        # vaulting over them) and damp the trunk's attitude instead (SIMBICON-style torso control)
-        R = m.pelvis_rot
-        w = m.torso_angvel
-        wl = (
-            R[0][0] * w[0] + R[1][0] * w[1] + R[2][0] * w[2],
-            R[0][1] * w[0] + R[1][1] * w[1] + R[2][1] * w[2],
-        )
-        for s in ((st,) if single else ("l", "r")) if CANCEL_STANCE_DAMPING else ():
-            for j, grp in (
-                (f"hip_{s}_yaw", "hip"),
-                (f"hip_{s}_roll", "hip"),
-                (f"hip_{s}_pitch", "hip"),
-                (f"knee_{s}", "knee"),
-                (f"ankle_{s}_pitch", "ankle"),
-                (f"ankle_{s}_roll", "ankle"),
-            ):
-                q[j] += self.tv[grp] * m.joint_qd[j]
-            sg = 1.0 if s == "l" else -1.0
-            q[f"hip_{s}_pitch"] -= self.torso_tv * wl[1]
-            q[f"hip_{s}_roll"] += sg * self.torso_tv * wl[0]
         if single:
             # swing leg against the measured pelvis: the foot goes where it was planned in the world
             R = m.pelvis_rot

@@ -79,8 +79,8 @@ class PlannedNavigator:
     """The planner's global route followed by its reactive layer (:mod:`walker_addon.core.planner`)."""
 
     def __init__(self, scenario: Scenario, body: Body) -> None:
-        from .planner import make_navigator as plan_and_follow
         from .planner import half_width_for_height
+        from .planner import make_navigator as plan_and_follow
 
         self.half_width = half_width_for_height(scenario.walker.height_m)
         self.clearance = self.half_width + PLAN_MARGIN_M

@@ -73,7 +73,7 @@ def test_saved_result_replays_bit_for_bit(result, tmp_path):
 def test_tampered_controls_are_detected(result, tmp_path):
     loaded = load_result(result.save(tmp_path / "r.npz"))
     loaded.ctrl = loaded.ctrl.copy()
-    loaded.ctrl[len(loaded.ctrl) // 2, 3] += 1e-9
+    loaded.ctrl[len(loaded.ctrl) // 2, :] += 1e-7  # (a target at its joint limit is clipped: nudge them all)
     rep = replay(loaded)
     assert not rep.identical and rep.first_mismatch_frame is not None
 

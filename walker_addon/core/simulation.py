@@ -23,7 +23,7 @@ from .navigation import make_navigator
 from .result import Result, model_to_bytes
 from .scenario import Scenario
 
-CONTROL_DECIMATION = 4  # physics steps per control tick (2 ms steps -> 125 Hz control)
+CONTROL_DECIMATION = 5  # physics steps per control tick (2 ms steps -> 100 Hz control)
 FALL_HEIGHT_FRACTION = 0.55  # torso below this share of its standing height = fallen
 
 
@@ -63,6 +63,9 @@ class Simulation:
             if (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, i) or "").startswith("obstacle_")
         ]
         self.obstacle_gids = np.array(ob_g, dtype=np.int64)
+        self._obstacle_set = frozenset(ob_g)
+        self._contact_step = -1
+        self._contact_cache = (False, False, False, False)
         self.body_geom_mask = np.zeros(m.ngeom, dtype=bool)
         self.body_geom_mask[np.nonzero(m.geom_bodyid > 0)[0]] = True
         self.act_qadr = np.array([m.jnt_qposadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
@@ -143,27 +146,38 @@ class Simulation:
             out.append(_Push(self.ids[p.body], first, first + n - 1, tuple(p.force_n), tuple(p.torque_nm)))
         return out
 
-    def _foot_contacts(self) -> np.ndarray:
+    def _scan_contacts(self) -> tuple[bool, bool, bool, bool]:
+        """(left sole down, right sole down, a body part other than the soles on the floor, a body part on an
+        obstacle) for the current state; cached per physics step (read several times per control tick)."""
+        if self._contact_step == self.step:
+            return self._contact_cache
         d = self.data
         n = d.ncon
-        if n == 0:
-            return np.zeros(2, dtype=bool)
-        g = d.contact.geom[:n]
-        return np.array([np.any(g == self.sole_gids["l"]), np.any(g == self.sole_gids["r"])])
+        left = right = fell = hit = False
+        if n:
+            sl, sr, floor, obst = self.sole_gids["l"], self.sole_gids["r"], self.floor_gid, self._obstacle_set
+            for g1, g2 in d.contact.geom[:n].tolist():
+                if g1 == sl or g2 == sl:
+                    left = True
+                elif g1 == sr or g2 == sr:
+                    right = True
+                elif g1 == floor or g2 == floor:
+                    fell = True
+                if obst and (g1 in obst or g2 in obst):
+                    hit = True
+        self._contact_step = self.step
+        self._contact_cache = (left, right, fell, hit)
+        return self._contact_cache
+
+    def _foot_contacts(self) -> np.ndarray:
+        c = self._scan_contacts()
+        return np.array([c[0], c[1]])
 
     def _check_contacts(self) -> bool:
         """True if a body part other than the soles touches the floor (a fall); notes obstacle contact."""
-        d = self.data
-        n = d.ncon
-        if n == 0:
-            return False
-        g = d.contact.geom[:n]
-        g1, g2 = g[:, 0], g[:, 1]
-        other = np.where(g1 == self.floor_gid, g2, np.where(g2 == self.floor_gid, g1, -1))
-        fell = bool(np.any((other >= 0) & (other != self.sole_gids["l"]) & (other != self.sole_gids["r"])))
-        if self.obstacle_gids.size and not self.collided:
-            if np.any(np.isin(g1, self.obstacle_gids) | np.isin(g2, self.obstacle_gids)):
-                self.collided = True
+        _, _, fell, hit = self._scan_contacts()
+        if hit:
+            self.collided = True
         return fell
 
     def _measure(self) -> Measured:
@@ -177,7 +191,7 @@ class Simulation:
         self._last_com = com.copy()
         self._com_vel = 0.5 * self._com_vel + 0.5 * vel if self.step > 0 else vel * 0.0
         cv = self._com_vel
-        contact = self._foot_contacts()
+        contact = self._scan_contacts()
         ankle = {
             s: (
                 float(xp[self.foot_ids[s], 0]),

@@ -7,6 +7,7 @@ What the controller does today (see the walking issue's notes): the 1.75 m walke
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from walker_addon.core.scenario import parse_scenario
 from walker_addon.core.simulation import Simulation
@@ -54,3 +55,59 @@ def test_walk_result_replays_bit_for_bit():
 
     res = _walk(1.0, seconds=8.0)
     assert replay(res).identical
+
+
+class _Commanded:
+    """A navigator that sends fixed commands, then asks the walker to stop for the last seconds."""
+
+    plan_xy = np.zeros((0, 2))
+    unreachable = False
+    message = ""
+
+    def __init__(self, speed: float, yaw_rate: float, stop_at: float) -> None:
+        self.speed, self.yaw_rate, self.stop_at = speed, yaw_rate, stop_at
+
+    def command(self, t, x, y, heading, speed_now):
+        from walker_addon.core.navigation import NavCommand
+
+        if t >= self.stop_at:
+            return NavCommand(0.0, 0.0, "stop", True)
+        return NavCommand(self.speed, self.yaw_rate, "walk", False)
+
+
+def _commanded(speed: float, yaw_rate: float, stop_at: float, seconds: float):
+    sim = Simulation(parse_scenario({"version": 1, "max_time_s": seconds}))
+    sim.navigator = _Commanded(speed, yaw_rate, stop_at)
+    return sim, sim.run()
+
+
+def _yaw_turned_deg(res) -> float:
+    yaw = np.unwrap(np.radians(_torso_yaw_deg(res)))
+    return float(np.degrees(yaw[-1] - yaw[0]))
+
+
+@pytest.mark.parametrize("direction", [1.0, -1.0])
+def test_turns_on_the_spot_and_stops(direction):
+    sim, res = _commanded(0.0, direction * 1.2, stop_at=4.0, seconds=7.0)
+    assert res.summary["status"] != "fell", res.summary["message"]
+    turned = _yaw_turned_deg(res)
+    assert direction * turned >= 160.0, turned
+    # on the spot: the centre of mass stays within half a metre of where it started
+    assert np.hypot(*(res.com[-1, :2] - res.com[0, :2])) < 0.5
+    assert sim.controller.tel.phase == "stand"
+
+
+def test_walks_a_curve():
+    sim, res = _commanded(0.8, 0.4, stop_at=20.0, seconds=12.0)
+    assert res.summary["status"] != "fell", res.summary["message"]
+    assert _yaw_turned_deg(res) >= 120.0
+
+
+def test_starts_from_standing_and_stops():
+    sim, res = _commanded(1.0, 0.0, stop_at=6.0, seconds=10.0)
+    s = res.summary
+    assert s["status"] != "fell", s["message"]
+    assert sim.controller.tel.phase == "stand" and sim.controller.stopped_at is not None
+    assert np.hypot(*res.com[-1, :2]) > 1.5  # it walked
+    # standing still at the end: the centre of mass hardly moves over the last half second
+    assert np.hypot(*(res.com[-1, :2] - res.com[-16, :2])) < 0.03

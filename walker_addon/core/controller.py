@@ -37,24 +37,28 @@ G = 9.81
 SHIFT_S = 0.7  # the start: weight shift onto the first stance foot before the first step
 PREVIEW_STEPS = 4  # footsteps planned ahead
 COP_FORWARD = 0.035  # m ahead of the ankle: the sole's centre of pressure standing
-COP_HEEL = 0.006  # m from the ankle: centre of pressure at the start of stance (heel)
-COP_TOE = 0.106  # and at its end (ball of the foot)
+COP_HEEL = 0.016  # m from the ankle: centre of pressure at the start of stance (heel)
+COP_TOE = 0.103  # and at its end (ball of the foot)
 SOLE_MARGIN = 0.02  # m kept inside the sole's edges when moving the centre of pressure
 MAX_TURN_PER_STEP = math.radians(40.0)
 STEP_GROWTH = 0.3  # leg lengths: how much longer each step may be than the last, starting
-SWING_FORWARD_END = 0.938  # share of the swing by which the foot has come forwards
-EARLY_CONTACT_U = 0.637  # a swing foot that touches down after this share of the swing ends the step
-STEP_MARGIN = 0.094  # m: footsteps land this much short of where the pendulum says
-STEP_GAIN_FWD = 0.905  # share of the predicted capture-point error taken up by the next step
-STEP_GAIN_LAT = 0.718
+SWING_FORWARD_END = 0.934  # share of the swing by which the foot has come forwards
+EARLY_CONTACT_U = 0.872  # a swing foot that touches down after this share of the swing ends the step
+STEP_MARGIN = 0.05  # m: footsteps land this much short of where the pendulum says
+STEP_GAIN_FWD = 0.904  # share of the predicted capture-point error taken up by the next step
+STEP_GAIN_LAT = 0.823
 PATH_GAIN = 0.3  # share of the sideways drift off the walking line corrected per step
-K_SPEED = 0.165  # s: footstep shortening per m/s of missing speed
-ACCEL = 0.27  # m/s^2: the gait's speed set point changes at most this fast
+K_SPEED = 0.275  # s: footstep shortening per m/s of missing speed
+ACCEL = 0.225  # m/s^2: the gait's speed set point changes at most this fast
 ADJUST_STOP_S = 0.08  # s before touch-down after which the swing target stays put
-SPEED_LEAD = 1.334  # m/s: how far the gait's speed set point may lead the body's
+SPEED_LEAD = 1.333  # m/s: how far the gait's speed set point may lead the body's
 MAX_REACH = 0.75  # leg lengths: the longest step ahead of the stance ankle
+DECEL = 0.8  # m/s^2: and slows down at most this fast (people stop within two steps)
+STAND_SPEED_MPS = 0.2  # the walker stands (stops stepping) once its centre of mass is this slow
+STAND_SETTLE_RATE = 2.0  # 1/s
+DIP_SCALE = 0.703  # share of the reach-limited pelvis dip taken in double support
 HEEL_RISE_S = 0.18  # the trailing heel lifts this long before toe-off
-HEEL_RISE_MAX = math.radians(22.0)
+HEEL_RISE_MAX = math.radians(27.4)
 
 
 def wrap(a: float) -> float:
@@ -291,7 +295,8 @@ class WalkController:
         tel = self.tel
         want = 0.0 if cmd.stop else max(0.0, cmd.speed_mps)
         acc = ACCEL * dt if tel.phase == "walk" else 0.0
-        self.speed += max(-acc, min(acc, want - self.speed))
+        dec = DECEL * dt if tel.phase == "walk" else 0.0
+        self.speed += max(-dec, min(acc, want - self.speed))
         self.cmd_speed = self.speed
         # the set point never runs far ahead of the body: footsteps follow what the body can do
         v_body = math.hypot(m.com_vel[0], m.com_vel[1])
@@ -360,8 +365,15 @@ class WalkController:
                 zmp = self._step_zmp(m, sp)
 
         if tel.phase == "stand":
+            # standing: the centre of mass settles over the middle of the feet (a stable first-order approach;
+            # the pendulum's own dynamics would diverge from wherever the last step left it)
             zmp = self._feet_centre()
-        self._advance_pattern(zmp, dt)
+            k = min(1.0, STAND_SETTLE_RATE * dt)
+            for i in (0, 1):
+                self.x_r[i] += k * (zmp[i] - self.x_r[i])
+                self.xi_r[i] = self.x_r[i]
+        else:
+            self._advance_pattern(zmp, dt)
         self.zmp_now = zmp
         return self._joint_targets(m, plan)
 
@@ -480,11 +492,14 @@ class WalkController:
         tel.step_index += 1
         self.steps_taken += 1
         tel.plan = plan
-        if self.stopping:
+        body_speed = math.hypot(m.com_vel[0], m.com_vel[1])
+        if self.stopping and body_speed < STAND_SPEED_MPS:
+            # the closing step is down and the body has come to rest over the feet: stand
             tel.phase = "stand"
             self.stopped_at = m.t
             self.plan_steps = []
             return
+        # stop with a closing step once slow; if the body still moves, step on (in place) until it does not
         self.stopping = self.cmd.stop and self.speed < 0.08 and abs(self.cmd.yaw_rate_rps) < 0.05
         # the step just taken (along the path): where the next steps grow from
         self.last_step_len = self._first_len
@@ -689,7 +704,7 @@ class WalkController:
         half = 0.5 * sp.step_length_m
         reach = 0.97 * self.leg
         z_ds = self.b.ankle_height + math.sqrt(max(0.0, reach * reach - half * half)) + 0.01 * self.speed
-        dip = max(0.0, top - z_ds)
+        dip = DIP_SCALE * max(0.0, top - z_ds)
         ph = 2.0 * math.pi * tel.step_time / sp.step_time_s
         return top - dip * 0.5 * (1.0 + math.cos(ph))
 

@@ -23,6 +23,7 @@ from .navigation import make_navigator
 from .result import Result, model_to_bytes
 from .scenario import Scenario
 
+STILL_SPEED_MPS = 0.05  # standing still: the centre of mass slower than this
 CONTROL_DECIMATION = 5  # physics steps per control tick (2 ms steps -> 100 Hz control)
 FALL_HEIGHT_FRACTION = 0.55  # torso below this share of its standing height = fallen
 
@@ -284,6 +285,7 @@ class Simulation:
             self.reach_time is not None
             and self.controller.tel.phase == "stand"
             and self.step * self.dt > self.reach_time + 0.5
+            and float(np.hypot(self._com_vel[0], self._com_vel[1])) < STILL_SPEED_MPS
         ):
             self._finish("reached", f"reached the goal at t = {self.reach_time:.2f} s and stopped")
             return

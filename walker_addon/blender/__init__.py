@@ -1,0 +1,1 @@
+"""The Blender layer: settings, operators, panel. Imports bpy; the core never imports this package."""

@@ -49,6 +49,7 @@ STEP_GAIN_FWD = 0.904  # share of the predicted capture-point error taken up by 
 STEP_GAIN_LAT = 0.823
 PATH_GAIN = 0.3  # share of the sideways drift off the walking line corrected per step
 K_SPEED = 0.275  # s: footstep shortening per m/s of missing speed
+SPEED_BRAKE = 0.0  # share of the speed feedback used to slow down (1 = as to speed up)
 ACCEL = 0.225  # m/s^2: the gait's speed set point changes at most this fast
 ADJUST_STOP_S = 0.08  # s before touch-down after which the swing target stays put
 SPEED_LEAD = 1.333  # m/s: how far the gait's speed set point may lead the body's
@@ -56,6 +57,7 @@ MAX_REACH = 0.75  # leg lengths: the longest step ahead of the stance ankle
 DECEL = 0.8  # m/s^2: and slows down at most this fast (people stop within two steps)
 STAND_SPEED_MPS = 0.2  # the walker stands (stops stepping) once its centre of mass is this slow
 STAND_SETTLE_RATE = 2.0  # 1/s
+RECOVERY_MARGIN_M = 0.02  # a standing capture point this far outside the feet starts a step
 DIP_SCALE = 0.703  # share of the reach-limited pelvis dip taken in double support
 HEEL_RISE_S = 0.18  # the trailing heel lifts this long before toe-off
 HEEL_RISE_MAX = math.radians(27.4)
@@ -321,6 +323,9 @@ class WalkController:
             )
 
         # ---- phase machine
+        if tel.phase == "stand" and self.stopped_at is not None and self._capture_point_outside(m):
+            # standing, but pushed or still moving so that the capture point leaves the feet: step to it
+            self._resume_stepping(m, plan)
         if tel.phase == "stand":
             zmp = self._feet_centre()
             if (want > 0.0 or turning) and m.t > 0.3:
@@ -384,6 +389,37 @@ class WalkController:
         pelvis = self._last_pelvis
         self.com_offset = None
         return pelvis, q
+
+    def _capture_point_outside(self, m: Measured) -> bool:
+        w = self.omega
+        xi = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)
+        c = self._clip_to_support(xi)
+        return math.hypot(xi[0] - c[0], xi[1] - c[1]) > RECOVERY_MARGIN_M
+
+    def _resume_stepping(self, m: Measured, plan: StepPlan) -> None:
+        """From standing straight into single support on the foot nearer the capture point; the other foot
+        steps (the plan is a closing step, moved by the stepping strategy to where the body needs it)."""
+        tel = self.tel
+        w = self.omega
+        xi = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)
+        dl = math.hypot(xi[0] - self.feet["l"].x, xi[1] - self.feet["l"].y)
+        dr = math.hypot(xi[0] - self.feet["r"].x, xi[1] - self.feet["r"].y)
+        tel.stance = "l" if dl < dr else "r"
+        tel.phase = "walk"
+        tel.plan = plan
+        tel.step_time = 0.5 * plan.double_support_s  # lift the other foot at once
+        self.stopping = True
+        self.stopped_at = None
+        self.x_r = [m.com[0], m.com[1]]
+        self.xi_r = [xi[0], xi[1]]
+        self.last_step_len = 0.0
+        self._plan_shift = (0.0, 0.0)
+        self.plan_steps = self._plan_footsteps(tel.stance, plan)
+        self._first_len = 0.0
+        f0 = self.plan_steps[0]
+        self._nominal_next = (f0.x, f0.y)
+        self.swing_target = Foot(f0.x, f0.y, f0.yaw, f0.roll)
+        self.lift.pop(other(tel.stance), None)
 
     def _xi_start(self, plan: StepPlan) -> tuple[float, float]:
         """Capture point needed at the start of a step with the current stance foot and plan."""
@@ -458,7 +494,9 @@ class WalkController:
             mc, ms = math.cos(st.yaw), math.sin(st.yaw)
             # speed feedback: a walker slower than wanted steps shorter (and so speeds up), and faster longer
             vf = mc * m.com_vel[0] + ms * m.com_vel[1]
-            mg = STEP_MARGIN * min(1.0, self.speed / 1.0) + K_SPEED * (self.cmd_speed - vf)
+            mg = STEP_MARGIN * min(1.0, self.speed / 1.0) + K_SPEED * max(
+                SPEED_BRAKE * (self.cmd_speed - vf), self.cmd_speed - vf
+            )
             nominal.x, nominal.y = base[0] + dx - mg * mc, base[1] + dy - mg * ms
             self._plan_shift = (dx, dy)
             self._keep_feet_apart(nominal, st, tel.stance)

@@ -79,12 +79,18 @@ class PlannedNavigator:
     """The planner's global route followed by its reactive layer (:mod:`walker_addon.core.planner`)."""
 
     def __init__(self, scenario: Scenario, body: Body) -> None:
-        from .planner import half_width_for_height
+        from .planner import WalkerLimits, half_width_for_height
         from .planner import make_navigator as plan_and_follow
 
         self.half_width = half_width_for_height(scenario.walker.height_m)
         self.clearance = self.half_width + PLAN_MARGIN_M
-        self.nav, self.plan, _ = plan_and_follow(scenario, margin_m=PLAN_MARGIN_M)
+        limits = WalkerLimits(
+            v_max=scenario.walker.speed_mps,
+            half_width_m=self.half_width,
+            turn_radius_m=TURN_RADIUS_M,
+            yaw_rate_walk_max=YAW_RATE_WALK_MAX,
+        )
+        self.nav, self.plan, _ = plan_and_follow(scenario, margin_m=PLAN_MARGIN_M, limits=limits)
         self.unreachable = not self.plan.ok
         self.message = self.plan.message if self.unreachable else ""
         path = self.plan.path if self.plan.ok else np.zeros((0, 2))
@@ -97,7 +103,10 @@ class PlannedNavigator:
         return NavCommand(c.speed_mps, c.yaw_rate_rps, c.mode, c.done)
 
 
-PLAN_MARGIN_M = 0.15  # clearance kept beyond the walker's half-width (swinging arms, sway, tracking)
+PLAN_MARGIN_M = 0.3
+# what the gait follows comfortably: turns of at least this radius while walking, and this fast at most
+TURN_RADIUS_M = 1.5
+YAW_RATE_WALK_MAX = 0.6  # clearance kept beyond the walker's half-width (swinging arms, sway, tracking)
 
 
 def make_navigator(scenario: Scenario, body: Body):

@@ -158,7 +158,10 @@ def apply_pose(arm_obj: bpy.types.Object, poses: BonePoses, frame: int = 0) -> N
 
 
 def uses_slotted_actions() -> bool:
-    return hasattr(bpy.types.Action, "slots") and hasattr(bpy.types.Action, "layers")
+    """Blender 4.4+ (slots, layers, channel bags). RNA properties are not class attributes, so look them up
+    in the type's RNA description rather than with hasattr (which is False on every version)."""
+    props = bpy.types.Action.bl_rna.properties
+    return "slots" in props and "layers" in props
 
 
 class ChannelWriter:

@@ -18,7 +18,7 @@ DOUBLE_SUPPORT_FRACTION = 0.1  # of the cycle, at each end of stance
 FROUDE_PREFERRED = 0.18
 STEP_LEN_PREFERRED = 0.76  # leg lengths, at the preferred Froude number
 MIN_STEP_TIME_S = 0.45
-MAX_STEP_TIME_S = 0.75
+MAX_STEP_TIME_S = 0.65  # slow walks step more often (long steps let the sideways sway grow)
 HORIZONTAL_END = 0.8  # swing fraction by which the foot has come forward (it then sets down)
 
 

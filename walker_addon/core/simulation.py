@@ -24,6 +24,7 @@ from .result import Result, model_to_bytes
 from .scenario import Scenario
 
 STILL_SPEED_MPS = 0.05  # standing still: the centre of mass slower than this
+STILL_FOR_S = 0.5  # for this long
 CONTROL_DECIMATION = 5  # physics steps per control tick (2 ms steps -> 100 Hz control)
 FALL_HEIGHT_FRACTION = 0.55  # torso below this share of its standing height = fallen
 
@@ -128,6 +129,7 @@ class Simulation:
         self.fall_time: float | None = None
         self.reach_time: float | None = None
         self.collided = False
+        self._still_since: float | None = None
         self.min_clearance = math.inf
         self.wall_time = 0.0
         self.done = False
@@ -281,11 +283,16 @@ class Simulation:
             self.fall_time = self.step * self.dt
             self._finish("fell", f"fell at t = {self.fall_time:.2f} s")
             return
+        t = self.step * self.dt
+        still = self.controller.tel.phase == "stand" and float(np.hypot(*self._com_vel[:2])) < STILL_SPEED_MPS
+        if not still:
+            self._still_since = None
+        elif self._still_since is None:
+            self._still_since = t
         if (
             self.reach_time is not None
-            and self.controller.tel.phase == "stand"
-            and self.step * self.dt > self.reach_time + 0.5
-            and float(np.hypot(self._com_vel[0], self._com_vel[1])) < STILL_SPEED_MPS
+            and self._still_since is not None
+            and t - self._still_since >= STILL_FOR_S
         ):
             self._finish("reached", f"reached the goal at t = {self.reach_time:.2f} s and stopped")
             return

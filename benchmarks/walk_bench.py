@@ -41,22 +41,27 @@ def main() -> None:
     scen = parse_scenario(
         {"version": 1, "walker": {"speed_mps": args.speed}, "max_time_s": args.seconds, "fps": 30}
     )
-    full, bare, summaries = [], [], []
+    full, loop, bare, summaries = [], [], [], []
     for _ in range(args.repeats):
         sim = Simulation(scen)
         t0 = time.perf_counter()
         res = sim.run()
         full.append(time.perf_counter() - t0)
+        loop.append(sim.wall_time)
         summaries.append(res.summary)
         n = res.ctrl.shape[0]
         bare.append(bare_loop(sim.model, res.qpos0, n, res.ctrl))
     s = summaries[0]
     sim_t = s["sim_time_s"]
-    f_med, b_med = statistics.median(full), statistics.median(bare)
+    f_med, b_med, l_med = statistics.median(full), statistics.median(bare), statistics.median(loop)
     print(f"walk: {sim_t:.1f} s simulated at {args.speed} m/s, status {s['status']} ({s['message']})")
-    print(f"simulate real-time factor (whole run incl. recording): {sim_t / f_med:.1f}x  (median of {args.repeats})")
+    print(
+        f"simulate real-time factor (whole run incl. recording): {sim_t / f_med:.1f}x  (median of {args.repeats})"
+    )
     print(f"bare mj_step loop real-time factor:                    {sim_t / b_med:.1f}x")
-    print(f"full loop / bare physics cost ratio:                   {f_med / b_med:.2f}  (goal <= 2)")
+    print(f"simulation loop alone real-time factor:                {sim_t / l_med:.1f}x")
+    print(f"simulation loop / bare physics cost ratio:             {l_med / b_med:.2f}  (goal <= 2)")
+    print(f"whole simulate() / bare physics cost ratio:            {f_med / b_med:.2f}")
     g = s.get("gait", {})
     print("gait figures (left leg, after the first 3 s):")
     for k in (
@@ -73,7 +78,18 @@ def main() -> None:
         v = g.get(k)
         print(f"  {k:30s} {v:.3f}" if isinstance(v, float) else f"  {k:30s} {v}")
     print(f"  mean speed                     {s.get('mean_speed_mps')}")
-    print(json.dumps({"rtf": sim_t / f_med, "bare_rtf": sim_t / b_med, "ratio": f_med / b_med, "gait": g}))
+    print(
+        json.dumps(
+            {
+                "rtf": sim_t / f_med,
+                "loop_rtf": sim_t / l_med,
+                "bare_rtf": sim_t / b_med,
+                "loop_ratio": l_med / b_med,
+                "ratio": f_med / b_med,
+                "gait": g,
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

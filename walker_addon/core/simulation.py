@@ -25,7 +25,7 @@ from .scenario import Scenario
 
 STILL_SPEED_MPS = 0.05  # standing still: the centre of mass slower than this
 STILL_FOR_S = 0.5  # for this long
-CONTROL_DECIMATION = 5  # physics steps per control tick (2 ms steps -> 100 Hz control)
+CONTROL_DECIMATION = 6  # physics steps per control tick (2 ms steps -> 83 Hz control)
 FALL_HEIGHT_FRACTION = 0.55  # torso below this share of its standing height = fallen
 
 

@@ -326,36 +326,50 @@ def build_spec(walker: WalkerParams | None = None, obstacles: tuple[Obstacle, ..
             jt.armature = 0.01
             jt.damping = 0.5
 
+    def limb(parent, name: str, pos, joints, sphere: str, sphere_r: float, seg, rgba, inertia_len=None):
+        """A limb segment: a body at its proximal joint, a sphere on the joint, a cylinder hanging down it,
+        and the segment's de Leva mass and centre of mass."""
+        body = parent.add_body()
+        body.name = name
+        body.pos = list(pos)
+        add_hinges(body, joints, side)
+        _geom(body, f"{sphere}_{side}", mujoco.mjtGeom.mjGEOM_SPHERE, [sphere_r], rgba=JOINT_RGBA)
+        _geom(
+            body,
+            name,
+            mujoco.mjtGeom.mjGEOM_CYLINDER,
+            [seg.radius, seg.length / 2],
+            pos=(0, 0, -seg.length / 2),
+            rgba=rgba,
+        )
+        il = seg.length if inertia_len is None else inertia_len
+        _inertial(body, seg.mass, (0, 0, -seg.length * seg.com), _cyl_inertia(seg.mass, seg.radius, il))
+        return body
+
     for side in SIDES:
         sgn = 1.0 if side == "l" else -1.0
         # --- arm
         ua, fa = b.upper_arm, b.forearm
-        upper = torso.add_body()
-        upper.name = f"upper_arm_{side}"
-        upper.pos = [0.0, sgn * b.shoulder_half_width, tr.length - b.shoulder_below_neck]
-        add_hinges(upper, ARM_JOINTS[:3], side)
-        _geom(upper, f"shoulder_{side}", mujoco.mjtGeom.mjGEOM_SPHERE, [ua.radius * 1.25], rgba=JOINT_RGBA)
-        _geom(
-            upper,
+        upper = limb(
+            torso,
             f"upper_arm_{side}",
-            mujoco.mjtGeom.mjGEOM_CYLINDER,
-            [ua.radius, ua.length / 2],
-            pos=(0, 0, -ua.length / 2),
-            rgba=SKIN,
+            (0.0, sgn * b.shoulder_half_width, tr.length - b.shoulder_below_neck),
+            ARM_JOINTS[:3],
+            "shoulder",
+            ua.radius * 1.25,
+            ua,
+            SKIN,
         )
-        _inertial(upper, ua.mass, (0, 0, -ua.length * ua.com), _cyl_inertia(ua.mass, ua.radius, ua.length))
-        fore = upper.add_body()
-        fore.name = f"forearm_{side}"
-        fore.pos = [0.0, 0.0, -ua.length]
-        add_hinges(fore, ARM_JOINTS[3:], side)
-        _geom(fore, f"elbow_{side}", mujoco.mjtGeom.mjGEOM_SPHERE, [fa.radius * 1.2], rgba=JOINT_RGBA)
-        _geom(
-            fore,
+        fore = limb(
+            upper,
             f"forearm_{side}",
-            mujoco.mjtGeom.mjGEOM_CYLINDER,
-            [fa.radius, fa.length / 2],
-            pos=(0, 0, -fa.length / 2),
-            rgba=SKIN,
+            (0.0, 0.0, -ua.length),
+            ARM_JOINTS[3:],
+            "elbow",
+            fa.radius * 1.2,
+            fa,
+            SKIN,
+            inertia_len=fa.length + b.hand_length,
         )
         _geom(
             fore,
@@ -365,38 +379,28 @@ def build_spec(walker: WalkerParams | None = None, obstacles: tuple[Obstacle, ..
             pos=(0, 0, -fa.length - b.hand_length * 0.4),
             rgba=SKIN,
         )
-        fl = fa.length + b.hand_length
-        _inertial(fore, fa.mass, (0, 0, -fa.length * fa.com), _cyl_inertia(fa.mass, fa.radius, fl))
         # --- leg
         th, sh = b.thigh, b.shank
-        thigh = torso.add_body()
-        thigh.name = f"thigh_{side}"
-        thigh.pos = [0.0, sgn * b.hip_half_width, 0.0]
-        add_hinges(thigh, LEG_JOINTS[:3], side)
-        _geom(thigh, f"hip_{side}", mujoco.mjtGeom.mjGEOM_SPHERE, [th.radius * 1.1], rgba=JOINT_RGBA)
-        _geom(
-            thigh,
+        thigh = limb(
+            torso,
             f"thigh_{side}",
-            mujoco.mjtGeom.mjGEOM_CYLINDER,
-            [th.radius, th.length / 2],
-            pos=(0, 0, -th.length / 2),
-            rgba=CLOTH,
+            (0.0, sgn * b.hip_half_width, 0.0),
+            LEG_JOINTS[:3],
+            "hip",
+            th.radius * 1.1,
+            th,
+            CLOTH,
         )
-        _inertial(thigh, th.mass, (0, 0, -th.length * th.com), _cyl_inertia(th.mass, th.radius, th.length))
-        shank = thigh.add_body()
-        shank.name = f"shank_{side}"
-        shank.pos = [0.0, 0.0, -th.length]
-        add_hinges(shank, LEG_JOINTS[3:4], side)
-        _geom(shank, f"knee_{side}", mujoco.mjtGeom.mjGEOM_SPHERE, [sh.radius * 1.2], rgba=JOINT_RGBA)
-        _geom(
-            shank,
+        shank = limb(
+            thigh,
             f"shank_{side}",
-            mujoco.mjtGeom.mjGEOM_CYLINDER,
-            [sh.radius, sh.length / 2],
-            pos=(0, 0, -sh.length / 2),
-            rgba=CLOTH,
+            (0.0, 0.0, -th.length),
+            LEG_JOINTS[3:4],
+            "knee",
+            sh.radius * 1.2,
+            sh,
+            CLOTH,
         )
-        _inertial(shank, sh.mass, (0, 0, -sh.length * sh.com), _cyl_inertia(sh.mass, sh.radius, sh.length))
         foot = shank.add_body()
         foot.name = f"foot_{side}"
         foot.pos = [0.0, 0.0, -sh.length]

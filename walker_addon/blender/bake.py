@@ -164,6 +164,10 @@ def uses_slotted_actions() -> bool:
     return "slots" in props and "layers" in props
 
 
+def has_legacy_fcurves() -> bool:
+    return "fcurves" in bpy.types.Action.bl_rna.properties
+
+
 class ChannelWriter:
     """Creates F-curves in a new action for one ID, whichever action API this Blender has."""
 

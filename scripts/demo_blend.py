@@ -17,8 +17,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-import bpy  # noqa: E402  (before bmesh: bpy sets Blender's modules up)
 import bmesh  # noqa: E402, I001
+import bpy  # noqa: E402  (before bmesh: bpy sets Blender's modules up)
 
 
 def _link(obj, coll) -> None:

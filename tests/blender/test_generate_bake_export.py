@@ -215,3 +215,20 @@ def test_unreachable_target_is_reported(character, walker):
         bpy.ops.walker.generate()
     assert _scene_state() == state
     assert walker.run_index == 0
+
+
+def test_live_preview_pose_matches_the_simulation(character, walker):
+    """What the modal Generate shows per timer tick: the armature posed from Simulation.body_xpos_xquat()."""
+    from walker_addon.blender import scene_reader
+    from walker_addon.core.simulation import Simulation
+
+    sim = Simulation(scene_reader.read_scenario(bpy.context, character))
+    for _ in range(20):
+        sim.step_frame()
+    xpos, xquat = sim.body_xpos_xquat()
+    names = [sim.model.body(i).name for i in range(sim.model.nbody)]
+    bake.apply_pose(character, bake.bone_poses(character, names, xpos[None], xquat[None]), 0)
+    bpy.context.view_layer.update()
+    for bone in character.pose.bones:
+        k = names.index(co.BODY_FOR_BONE[bone.name])
+        assert np.linalg.norm(np.array(character.matrix_world @ bone.head) - xpos[k]) < 1e-4, bone.name

@@ -17,8 +17,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-import bmesh  # noqa: E402, I001
-import bpy  # noqa: E402  (before bmesh: bpy sets Blender's modules up)
+# isort: off
+import bpy  # noqa: E402  (first: importing bpy sets up Blender's own modules such as bmesh)
+import bmesh  # noqa: E402
+# isort: on
 
 
 def _link(obj, coll) -> None:

@@ -186,7 +186,7 @@ def _blender_demo(outdir: Path) -> list[str]:
     if importlib.util.find_spec("bpy") is None or not script.is_file():
         print("bpy is not installed here: skipped the Blender part of the demo", file=sys.stderr)
         return []
-    p = subprocess.run([sys.executable, str(script), str(outdir)], check=False)
+    p = subprocess.run([sys.executable, str(script), "--out", str(outdir)], check=False)
     if p.returncode != 0:
         raise RuntimeError(f"the Blender demo ({script.name}) failed with exit status {p.returncode}")
     return [f.name for f in sorted(outdir.iterdir()) if f.suffix in (".blend", ".glb", ".fbx")]

@@ -40,7 +40,11 @@ def run_entry(entry: dict) -> dict:
         from walker_addon.core.planner import half_width_for_height
 
         best = shortest_length(
-            sc.start.position, sc.goal.position, sc.waypoints, sc.obstacles, half_width_for_height(sc.walker.height_m)
+            sc.start.position,
+            sc.goal.position,
+            sc.waypoints,
+            sc.obstacles,
+            half_width_for_height(sc.walker.height_m),
         )
         if best == best and best > 0:
             out["ratio"] = s["path_length_m"] / best

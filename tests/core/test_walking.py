@@ -35,16 +35,18 @@ def _torso_yaw_deg(res) -> np.ndarray:
 @pytest.mark.parametrize("height", [1.5, 1.9])
 @pytest.mark.parametrize("speed", [0.6, 1.0, 1.4])
 def test_straight_walk_60s(speed, height):
-    """60 s straight: no fall, holds its heading, walks on at (today) at least 0.6 of the commanded speed
+    """60 s straight: no fall, holds its heading, walks on at (today) at least 0.65 of the commanded speed
     (the issue's goal is within 10 %; see the notes)."""
     res = _walk(speed, height)
     s = res.summary
     assert s["status"] == "timeout" and not s["fell"], s["message"]
     assert s["heading_deviation_deg"] < 5.0, s["heading_deviation_deg"]
     yaw = _torso_yaw_deg(res)[int(np.searchsorted(res.frame_time, 3.0)) :]
-    n = len(yaw) // 30 * 30
-    assert np.abs(yaw[:n].reshape(-1, 30).mean(axis=1)).max() < 5.0  # the trunk faces the way it walks
-    assert s["mean_speed_mps"] >= 0.6 * speed, s["mean_speed_mps"]
+    # the trunk faces the way it walks: its yaw averaged over each 2 s (whole gait cycles; the pelvis turns
+    # with every step) stays within 5 deg of the start heading
+    n = len(yaw) // 60 * 60
+    assert np.abs(yaw[:n].reshape(-1, 60).mean(axis=1)).max() < 5.0
+    assert s["mean_speed_mps"] >= 0.65 * speed, s["mean_speed_mps"]
 
 
 def test_walks_60s_at_1mps_without_falling():

@@ -43,14 +43,14 @@ SOLE_MARGIN = 0.02  # m kept inside the sole's edges when moving the centre of p
 MAX_TURN_PER_STEP = math.radians(40.0)
 STEP_GROWTH = 0.3  # leg lengths: how much longer each step may be than the last, starting
 SWING_FORWARD_END = 0.934  # share of the swing by which the foot has come forwards
-EARLY_CONTACT_U = 0.872  # a swing foot that touches down after this share of the swing ends the step
-STEP_MARGIN = 0.05  # m: footsteps land this much short of where the pendulum says
-STEP_GAIN_FWD = 0.904  # share of the predicted capture-point error taken up by the next step
-STEP_GAIN_LAT = 0.9
+EARLY_CONTACT_U = 0.767  # a swing foot that touches down after this share of the swing ends the step
+STEP_MARGIN = 0.074  # m: footsteps land this much short of where the pendulum says
+STEP_GAIN_FWD = 0.838  # share of the predicted capture-point error taken up by the next step
+STEP_GAIN_LAT = 0.866
 PATH_GAIN = 0.3  # share of the sideways drift off the walking line corrected per step
-K_SPEED = 0.275  # s: footstep shortening per m/s of missing speed
+K_SPEED = 0.164  # s: footstep shortening per m/s of missing speed
 SPEED_BRAKE = 0.0  # share of the speed feedback used to slow down (1 = as to speed up)
-ACCEL = 0.225  # m/s^2: the gait's speed set point changes at most this fast
+ACCEL = 0.326  # m/s^2: the gait's speed set point changes at most this fast
 ADJUST_STOP_S = 0.08  # s before touch-down after which the swing target stays put
 SPEED_LEAD = 1.333  # m/s: how far the gait's speed set point may lead the body's
 MAX_REACH = 0.75  # leg lengths: the longest step ahead of the stance ankle
@@ -58,7 +58,8 @@ DECEL = 0.8  # m/s^2: and slows down at most this fast (people stop within two s
 STAND_SPEED_MPS = 0.2  # the walker stands (stops stepping) once its centre of mass is this slow
 STAND_SETTLE_RATE = 2.0  # 1/s
 RECOVERY_MARGIN_M = 0.02  # a standing capture point this far outside the feet starts a step
-DIP_SCALE = 0.703  # share of the reach-limited pelvis dip taken in double support
+DIP_FROM_FEET = True
+DIP_SCALE = 0.478  # share of the reach-limited pelvis dip taken in double support
 HEEL_RISE_S = 0.18  # the trailing heel lifts this long before toe-off
 HEEL_RISE_MAX = math.radians(27.4)
 
@@ -739,7 +740,17 @@ class WalkController:
         top = self.z_pelvis
         if tel.phase != "walk":
             return top
-        half = 0.5 * sp.step_length_m
+        if DIP_FROM_FEET:
+            # the step really being taken: the stance foot to where the swing foot is going (and the one just
+            # taken, early in the step)
+            st = self.feet[tel.stance]
+            tg = self.swing_target or st
+            step = math.hypot(tg.x - st.x, tg.y - st.y)
+            if tel.step_time < 0.5 * sp.step_time_s:
+                step = max(step, self.last_step_len)
+            half = 0.5 * min(sp.step_length_m, step)
+        else:
+            half = 0.5 * sp.step_length_m
         reach = 0.97 * self.leg
         z_ds = self.b.ankle_height + math.sqrt(max(0.0, reach * reach - half * half)) + 0.01 * self.speed
         dip = DIP_SCALE * max(0.0, top - z_ds)

@@ -103,7 +103,7 @@ class PlannedNavigator:
         return NavCommand(c.speed_mps, c.yaw_rate_rps, c.mode, c.done)
 
 
-PLAN_MARGIN_M = 0.3
+PLAN_MARGIN_M = 0.2
 # what the gait follows comfortably: turns of at least this radius while walking, and this fast at most
 TURN_RADIUS_M = 1.5
 YAW_RATE_WALK_MAX = 0.6  # clearance kept beyond the walker's half-width (swinging arms, sway, tracking)

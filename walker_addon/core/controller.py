@@ -495,7 +495,7 @@ class WalkController:
             mc, ms = math.cos(st.yaw), math.sin(st.yaw)
             # speed feedback: a walker slower than wanted steps shorter (and so speeds up), and faster longer
             vf = mc * m.com_vel[0] + ms * m.com_vel[1]
-            mg = STEP_MARGIN * min(1.0, self.speed / 1.0) + K_SPEED * max(
+            mg = STEP_MARGIN * min(1.0, max(0.0, vf) / 1.0) + K_SPEED * max(
                 SPEED_BRAKE * (self.cmd_speed - vf), self.cmd_speed - vf
             )
             nominal.x, nominal.y = base[0] + dx - mg * mc, base[1] + dy - mg * ms

@@ -27,7 +27,7 @@ ankle presses (SPEC.md: the paper had no balance feedback; this is what the prod
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from .anthropometry import Body
 from .gait import StepPlan, interpolate_keys, min_jerk, step_plan, swing_keys
@@ -68,10 +68,6 @@ def wrap(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def yaw_of(R: Mat3) -> float:
-    return math.atan2(R[1][0], R[0][0])
-
-
 @dataclass
 class Measured:
     """State read from the simulation at a control tick (world frame, metres, radians, seconds)."""
@@ -86,7 +82,6 @@ class Measured:
     contact: dict[str, bool]
     joint_q: dict[str, float]  # ankle joint angles (qpos convention) by joint name
     joint_qd: dict[str, float]
-    torso_angvel: tuple[float, float, float] = (0.0, 0.0, 0.0)  # world frame, rad/s
 
 
 @dataclass
@@ -125,7 +120,6 @@ class GaitTelemetry:
     step_index: int = 0
     step_time: float = 0.0
     plan: StepPlan | None = None
-    steps: list = field(default_factory=list)
 
 
 def other(side: str) -> str:
@@ -163,7 +157,6 @@ class WalkController:
         self.cmd_speed = 0.0
         self.steps_taken = 0
         self.stopped_at: float | None = None
-        self.heading = start_heading
         self.heading_des = start_heading  # where the walk should point: the commanded turning, integrated
         self.line_anchor = (
             0.5 * (ankle_xy["l"][0] + ankle_xy["r"][0]),
@@ -607,7 +600,6 @@ class WalkController:
                 py += self.x_r[1] - cy
                 q = self._pose(px, py, pz, R, poses)
         self._last_pelvis = (px, py, pz)
-        self.heading = pelvis_yaw
         return q
 
     def _walk_targets(self, m: Measured, sp: StepPlan, poses, swing_u: float | None) -> dict[str, float]:
@@ -650,7 +642,6 @@ class WalkController:
             q[jp] = m.joint_q[jp] + (tau_pitch + kv * m.joint_qd[jp]) / kp
             q[jr] = m.joint_q[jr] + (tau_roll + kv * m.joint_qd[jr]) / kp
         self._last_pelvis = (px, py, pz)
-        self.heading = pelvis_yaw
         return q
 
     def _pose(self, px: float, py: float, pz: float, R: Mat3, poses) -> dict[str, float]:
@@ -756,6 +747,3 @@ class WalkController:
         dip = DIP_SCALE * max(0.0, top - z_ds)
         ph = 2.0 * math.pi * tel.step_time / sp.step_time_s
         return top - dip * 0.5 * (1.0 + math.cos(ph))
-
-    def _feet_together(self) -> bool:
-        return self.tel.phase == "stand"

@@ -78,18 +78,7 @@ class Simulation:
         ankle_xy = {s: (float(d.xpos[self.foot_ids[s], 0]), float(d.xpos[self.foot_ids[s], 1])) for s in "lr"}
         g = servo_gains(self.body)["ankle"]
         self.controller = WalkController(self.body, w, heading, ankle_xy, g.kp, g.kv)
-        self.ankle_joints = [
-            j.format(s=s)
-            for s in "lr"
-            for j in (
-                "hip_{s}_yaw",
-                "hip_{s}_roll",
-                "hip_{s}_pitch",
-                "knee_{s}",
-                "ankle_{s}_pitch",
-                "ankle_{s}_roll",
-            )
-        ]
+        self.ankle_joints = [f"ankle_{s}_{a}" for s in "lr" for a in ("pitch", "roll")]  # read per tick
         self.ankle_adr = {
             n: (int(m.jnt_qposadr[m.joint(n).id]), int(m.jnt_dofadr[m.joint(n).id]))
             for n in self.ankle_joints
@@ -218,7 +207,6 @@ class Simulation:
             contact={"l": bool(contact[0]), "r": bool(contact[1])},
             joint_q={n: float(d.qpos[a]) for n, (a, _) in self.ankle_adr.items()},
             joint_qd={n: float(d.qvel[v]) for n, (_, v) in self.ankle_adr.items()},
-            torso_angvel=(float(d.cvel[tid, 0]), float(d.cvel[tid, 1]), float(d.cvel[tid, 2])),
         )
 
     # ------------------------------------------------------------------------------------------------

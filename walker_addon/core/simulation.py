@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import __version__
 from .anthropometry import body_dimensions
-from .character import BODIES, HINGES, build_model, servo_gains, standing_qpos
+from .character import BODIES, build_model, servo_gains, standing_qpos
 from .controller import Command, Measured, WalkController, wrap
 from .navigation import make_navigator
 from .result import Result, model_to_bytes
@@ -51,7 +51,6 @@ class Simulation:
         d.qpos[:] = standing_qpos(m, self.body, scenario.start.position, heading)
         d.qvel[:] = 0.0
         mujoco.mj_forward(m, d)
-        self.qpos0 = d.qpos.copy()
         self.qvel0 = d.qvel.copy()
 
         self.ids = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n) for n in BODIES}
@@ -72,9 +71,7 @@ class Simulation:
         self.body_geom_mask[np.nonzero(m.geom_bodyid > 0)[0]] = True
         self.act_qadr = np.array([m.jnt_qposadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
         self.act_index = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i): i for i in range(m.nu)}
-        self.ctrl_order = [self.act_index[n] for n in HINGES]
 
-        self.standing_height = float(d.xpos[self.torso_id, 2])
         ankle_xy = {s: (float(d.xpos[self.foot_ids[s], 0]), float(d.xpos[self.foot_ids[s], 1])) for s in "lr"}
         g = servo_gains(self.body)["ankle"]
         self.controller = WalkController(self.body, w, heading, ankle_xy, g.kp, g.kv)
@@ -107,7 +104,6 @@ class Simulation:
         self.pushes = self._compile_pushes()
 
         self.step = 0
-        self.frame = 0
         self.ctrl_log = np.zeros((self.max_steps, m.nu))
         self.frames_qpos = [d.qpos.copy()]
         self.frames_qvel = [d.qvel.copy()]
@@ -119,12 +115,10 @@ class Simulation:
         self.reach_time: float | None = None
         self.collided = False
         self._still_since: float | None = None
-        self.min_clearance = math.inf
         self.wall_time = 0.0
         self.done = False
         self._last_com = d.subtree_com[self.torso_id].copy()
         self._com_vel = np.zeros(3)
-        self._foot_slide: list[float] = []
         if self.navigator.unreachable:
             self._finish("unreachable", self.navigator.message)
 

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 from .anthropometry import Body
 from .gait import StepPlan, interpolate_keys, min_jerk, step_plan, swing_keys
-from .ik import Mat3, leg_ik, matmul, matvec, rot_y, rot_z, transpose
+from .ik import Mat3, leg_ik_angles, matmul, matvec, rot_y, rot_z, transpose
 
 G = 9.81
 SHIFT_S = 0.7  # the start: weight shift onto the first stance foot before the first step
@@ -624,7 +624,7 @@ class WalkController:
             p = m.pelvis_pos
             a_rel = matvec(rt, (x - p[0] - hip[0], y - p[1] - hip[1], z - p[2] - hip[2]))
             foot_rot = matmul(rt, matmul(rot_z(yaw), rot_y(pitch)))
-            a = leg_ik(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, sw).angles
+            a = leg_ik_angles(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, sw)
             q[f"hip_{sw}_yaw"], q[f"hip_{sw}_roll"], q[f"hip_{sw}_pitch"] = a[0], a[1], a[2]
             q[f"knee_{sw}"], q[f"ankle_{sw}_pitch"], q[f"ankle_{sw}_roll"] = a[3], a[4], a[5]
             # stance ankle: centre of pressure where the capture-point law wants it
@@ -654,7 +654,7 @@ class WalkController:
             hip = matvec(R, (0.0, (1.0 if s == "l" else -1.0) * self.half_width, 0.0))
             a_rel = matvec(rt, (x - px - hip[0], y - py - hip[1], z - pz - hip[2]))
             foot_rot = matmul(rt, matmul(rot_z(yaw), rot_y(pitch)))
-            a = leg_ik(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, s).angles
+            a = leg_ik_angles(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, s)
             q[f"hip_{s}_yaw"], q[f"hip_{s}_roll"], q[f"hip_{s}_pitch"] = a[0], a[1], a[2]
             q[f"knee_{s}"], q[f"ankle_{s}_pitch"], q[f"ankle_{s}_roll"] = a[3], a[4], a[5]
         amp = self.arm_scale

@@ -96,31 +96,66 @@ def leg_ik(ankle: Vec3, foot_rot: Mat3, thigh: float, shank: float, side: str) -
     foot frame -> hip frame; identity = sole parallel to the pelvis's xy plane, toes along +x)."""
     if side not in _SIGN:
         raise ValueError(f"side must be 'l' or 'r', got {side!r}")
-    A, B = thigh, shank
-    # the hip seen from the ankle, in the foot's frame
-    rt = transpose(foot_rot)
-    r = matvec(rt, (-ankle[0], -ankle[1], -ankle[2]))
-    C = math.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
-    reachable = abs(A - B) <= C <= A + B
+    angles, C, Cc = _solve(ankle, foot_rot, thigh, shank, _SIGN[side])
+    reachable = abs(thigh - shank) <= C <= thigh + shank
+    err = 0.0 if reachable else abs(C - Cc)
+    return LegIKResult(angles, reachable, err)
+
+
+def leg_ik_angles(
+    ankle: Vec3, foot_rot: Mat3, thigh: float, shank: float, side: str
+) -> tuple[float, float, float, float, float, float]:
+    """:func:`leg_ik`'s angles alone (the control loop's fast path: no result object)."""
+    return _solve(ankle, foot_rot, thigh, shank, _SIGN[side])[0]
+
+
+def _solve(ankle: Vec3, F: Mat3, A: float, B: float, sg) -> tuple:
+    # the hip seen from the ankle, in the foot's frame: r = F^T (-ankle)
+    v0, v1, v2 = -ankle[0], -ankle[1], -ankle[2]
+    (f00, f01, f02), (f10, f11, f12), (f20, f21, f22) = F
+    r0 = f00 * v0 + f10 * v1 + f20 * v2
+    r1 = f01 * v0 + f11 * v1 + f21 * v2
+    r2 = f02 * v0 + f12 * v1 + f22 * v2
+    C = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
     Cc = min(max(C, abs(A - B) + 1e-12), A + B)
     c_knee = (Cc * Cc - A * A - B * B) / (2.0 * A * B)
     q_knee = math.acos(min(1.0, max(-1.0, c_knee)))
     alpha = math.asin(min(1.0, max(-1.0, A * math.sin(math.pi - q_knee) / Cc)))
-    q_ap = -math.atan2(r[0], math.copysign(math.sqrt(r[1] * r[1] + r[2] * r[2]), r[2])) - alpha
-    q_ar = math.atan2(r[1], r[2])
+    q_ap = -math.atan2(r0, math.copysign(math.sqrt(r1 * r1 + r2 * r2), r2)) - alpha
+    q_ar = math.atan2(r1, r2)
     if q_ar > math.pi / 2:
         q_ar -= math.pi
     elif q_ar < -math.pi / 2:
         q_ar += math.pi
-    R = matmul(matmul(foot_rot, rot_x(-q_ar)), rot_y(-q_knee - q_ap))
-    q_yaw = math.atan2(-R[0][1], R[1][1])
-    q_roll = math.atan2(R[2][1], -R[0][1] * math.sin(q_yaw) + R[1][1] * math.cos(q_yaw))
-    q_hp = math.atan2(-R[2][0], R[2][2])
-    sg = _SIGN[side]
-    internal = (q_yaw, q_roll, q_hp, q_knee, q_ap, q_ar)
-    angles = tuple(s * q for s, q in zip(sg, internal, strict=True))
-    err = 0.0 if reachable else abs(C - Cc)
-    return LegIKResult(angles, reachable, err)  # type: ignore[arg-type]
+    # R = F rot_x(-q_ar) rot_y(-q_knee - q_ap); only the entries the hip angles need (same arithmetic as matmul)
+    cx, sx = math.cos(-q_ar), math.sin(-q_ar)
+    m00 = f00 * 1.0 + f01 * 0.0 + f02 * 0.0
+    m01 = f00 * 0.0 + f01 * cx + f02 * sx
+    m02 = f00 * 0.0 + f01 * -sx + f02 * cx
+    m10 = f10 * 1.0 + f11 * 0.0 + f12 * 0.0
+    m11 = f10 * 0.0 + f11 * cx + f12 * sx
+    m20 = f20 * 1.0 + f21 * 0.0 + f22 * 0.0
+    m21 = f20 * 0.0 + f21 * cx + f22 * sx
+    m22 = f20 * 0.0 + f21 * -sx + f22 * cx
+    cy, sy = math.cos(-q_knee - q_ap), math.sin(-q_knee - q_ap)
+    R01 = m00 * 0.0 + m01 * 1.0 + m02 * 0.0
+    m12 = f10 * 0.0 + f11 * -sx + f12 * cx
+    R11 = m10 * 0.0 + m11 * 1.0 + m12 * 0.0
+    R20 = m20 * cy + m21 * 0.0 + m22 * -sy
+    R21 = m20 * 0.0 + m21 * 1.0 + m22 * 0.0
+    R22 = m20 * sy + m21 * 0.0 + m22 * cy
+    q_yaw = math.atan2(-R01, R11)
+    q_roll = math.atan2(R21, -R01 * math.sin(q_yaw) + R11 * math.cos(q_yaw))
+    q_hp = math.atan2(-R20, R22)
+    angles = (
+        sg[0] * q_yaw,
+        sg[1] * q_roll,
+        sg[2] * q_hp,
+        sg[3] * q_knee,
+        sg[4] * q_ap,
+        sg[5] * q_ar,
+    )
+    return angles, C, Cc
 
 
 def leg_fk(angles, thigh: float, shank: float, side: str) -> tuple[Vec3, Mat3]:

@@ -71,6 +71,7 @@ class Simulation:
         self.body_geom_mask[np.nonzero(m.geom_bodyid > 0)[0]] = True
         self.act_qadr = np.array([m.jnt_qposadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
         self.act_index = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i): i for i in range(m.nu)}
+        self._act_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu)]
 
         ankle_xy = {s: (float(d.xpos[self.foot_ids[s], 0]), float(d.xpos[self.foot_ids[s], 1])) for s in "lr"}
         g = servo_gains(self.body)["ankle"]
@@ -170,37 +171,27 @@ class Simulation:
         d = self.data
         tid = self.torso_id
         xp = d.xpos
-        R = d.xmat[tid]
         com = d.subtree_com[tid]
         tick = CONTROL_DECIMATION * self.dt
         vel = (com - self._last_com) / tick
         self._last_com = com.copy()
         self._com_vel = 0.5 * self._com_vel + 0.5 * vel if self.step > 0 else vel * 0.0
-        cv = self._com_vel
         contact = self._scan_contacts()
-        ankle = {
-            s: (
-                float(xp[self.foot_ids[s], 0]),
-                float(xp[self.foot_ids[s], 1]),
-                float(xp[self.foot_ids[s], 2]),
-            )
-            for s in "lr"
-        }
-        fyaw = {}
-        for s in "lr":
-            fm = d.xmat[self.foot_ids[s]]
-            fyaw[s] = math.atan2(fm[3], fm[0])
+        fl, fr = self.foot_ids["l"], self.foot_ids["r"]
+        R = d.xmat[tid].tolist()
+        ml, mr = d.xmat[fl], d.xmat[fr]
+        qpos, qvel = d.qpos, d.qvel
         return Measured(
             t=self.step * self.dt,
-            pelvis_pos=(float(xp[tid, 0]), float(xp[tid, 1]), float(xp[tid, 2])),
-            pelvis_rot=((R[0], R[1], R[2]), (R[3], R[4], R[5]), (R[6], R[7], R[8])),
-            com=(float(com[0]), float(com[1]), float(com[2])),
-            com_vel=(float(cv[0]), float(cv[1]), float(cv[2])),
-            ankle_pos=ankle,
-            foot_yaw=fyaw,
+            pelvis_pos=tuple(xp[tid].tolist()),
+            pelvis_rot=(tuple(R[0:3]), tuple(R[3:6]), tuple(R[6:9])),
+            com=tuple(com.tolist()),
+            com_vel=tuple(self._com_vel.tolist()),
+            ankle_pos={"l": tuple(xp[fl].tolist()), "r": tuple(xp[fr].tolist())},
+            foot_yaw={"l": math.atan2(ml[3], ml[0]), "r": math.atan2(mr[3], mr[0])},
             contact={"l": bool(contact[0]), "r": bool(contact[1])},
-            joint_q={n: float(d.qpos[a]) for n, (a, _) in self.ankle_adr.items()},
-            joint_qd={n: float(d.qvel[v]) for n, (_, v) in self.ankle_adr.items()},
+            joint_q={n: float(qpos[a]) for n, (a, _) in self.ankle_adr.items()},
+            joint_qd={n: float(qvel[v]) for n, (_, v) in self.ankle_adr.items()},
         )
 
     # ------------------------------------------------------------------------------------------------
@@ -225,14 +216,14 @@ class Simulation:
         )
         q = self.controller.update(meas, cmd, CONTROL_DECIMATION * self.dt)
         ctrl = d.ctrl
-        for name, i in self.act_index.items():
-            ctrl[i] = q[name]
+        ctrl[:] = [q[n] for n in self._act_names]
         np.clip(ctrl, m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1], out=ctrl)
-        d.xfrc_applied[:] = 0.0
-        for p in self.pushes:
-            if p.first <= self.step <= p.last:
-                d.xfrc_applied[p.body_id, :3] += p.force
-                d.xfrc_applied[p.body_id, 3:] += p.torque
+        if self.pushes:
+            d.xfrc_applied[:] = 0.0
+            for p in self.pushes:
+                if p.first <= self.step <= p.last:
+                    d.xfrc_applied[p.body_id, :3] += p.force
+                    d.xfrc_applied[p.body_id, 3:] += p.torque
         self.ctrl_log[self.step : self.step + k] = ctrl
         # never step past a frame boundary within a tick: frames are recorded exactly
         nxt = self.frame_steps[self.frame_index + 1] if self.frame_index + 1 < len(self.frame_steps) else None

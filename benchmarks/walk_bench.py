@@ -71,6 +71,7 @@ def main() -> None:
         "step_length_m",
         "peak_swing_knee_flexion_deg",
         "foot_slide_m_per_stance",
+        "flight_pct",
         "hip_r",
         "knee_r",
         "ankle_r",

@@ -83,3 +83,23 @@ def test_same_scenario_gives_identical_files(result, tmp_path):
     a = result.save(tmp_path / "a.npz").read_bytes()
     b = again.save(tmp_path / "b.npz").read_bytes()
     assert hashlib.sha256(a).hexdigest() == hashlib.sha256(b).hexdigest()
+
+
+def test_gait_events_ignore_a_landing_bounce():
+    """A foot that bounces off the ground for a frame or two at touch-down is still in stance: the bounce
+    neither starts a gait cycle nor shortens the stance, and it shows as flight (no foot down)."""
+    import numpy as np
+
+    from walker_addon.core.metrics import _heel_strikes, debounce_contact, flight_fraction
+
+    dt = 1.0 / 30.0
+    cycle = np.array([1] * 18 + [0] * 12, dtype=bool)  # 60 % stance, 1 s cycle
+    bouncy = np.tile(cycle, 4)
+    bouncy[31] = bouncy[32] = False  # lifts for 2 frames just after the second heel strike
+    assert len(_heel_strikes(bouncy)) == 4  # the raw flags see an extra heel strike
+    clean = debounce_contact(bouncy, dt)
+    assert np.array_equal(clean, np.tile(cycle, 4))
+    assert len(_heel_strikes(clean)) == 3
+    other = ~np.tile(cycle, 4)  # the other foot down exactly while this one is up
+    assert flight_fraction(np.stack([bouncy, other], axis=1)) == 2 / len(bouncy)
+    assert flight_fraction(np.stack([np.tile(cycle, 4), np.tile(~cycle, 4)], axis=1)) == 0.0

@@ -23,6 +23,31 @@ def normative_curves() -> dict[str, np.ndarray]:
     }
 
 
+LIFT_MIN_S = 0.1  # a foot off the ground for less than this (a bounce at landing) has not taken a step
+
+
+def debounce_contact(contact: np.ndarray, frame_dt: float) -> np.ndarray:
+    """Foot contact flags (frames,) with short losses of contact filled in: a foot that bounces at touch-down
+    is still in its stance phase (a gait event needs a real swing)."""
+    c = contact.astype(bool).copy()
+    gap = max(1, int(round(LIFT_MIN_S / frame_dt)))
+    on = np.nonzero(c)[0]
+    if len(on) < 2:
+        return c
+    jumps = np.nonzero(np.diff(on) > 1)[0]
+    for j in jumps:
+        a, b = on[j], on[j + 1]  # last frame on, next frame on
+        if b - a - 1 < gap:
+            c[a + 1 : b] = True
+    return c
+
+
+def flight_fraction(contact: np.ndarray) -> float:
+    """Share of frames with neither foot on the ground (walking has none; running and bouncing do)."""
+    c = contact.astype(bool)
+    return float(np.mean(~c[:, 0] & ~c[:, 1])) if len(c) else 0.0
+
+
 def _heel_strikes(contact: np.ndarray) -> np.ndarray:
     c = contact.astype(bool)
     return np.nonzero(c[1:] & ~c[:-1])[0] + 1
@@ -43,8 +68,11 @@ def gait_metrics(
     keep = frame_time >= skip_s
     if keep.sum() < 30:
         return out
-    fc = foot_contact[keep]
     ft = frame_time[keep]
+    raw = foot_contact[keep]
+    out["flight_pct"] = 100.0 * flight_fraction(raw)
+    dt = float(np.median(np.diff(ft))) if len(ft) > 1 else 1.0 / 30.0
+    fc = np.stack([debounce_contact(raw[:, 0], dt), debounce_contact(raw[:, 1], dt)], axis=1)
     q = qpos[keep]
     fp = foot_pos[keep]
     hs_l = _heel_strikes(fc[:, 0])

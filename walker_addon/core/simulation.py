@@ -27,6 +27,11 @@ STILL_SPEED_MPS = 0.05  # standing still: the centre of mass slower than this
 STILL_FOR_S = 0.5  # for this long
 CONTROL_DECIMATION = 6  # physics steps per control tick (2 ms steps -> 83 Hz control)
 FALL_HEIGHT_FRACTION = 0.55  # torso below this share of its standing height = fallen
+# Many obstacles: the physics runs on a working model holding only the obstacles the walker can reach
+# before the next rebuild (see _WorkingSet); the result records the full scene, which replays bit for bit.
+WORKING_SET_MIN_GEOMS = 48  # more obstacle geoms than this: use a working set
+WORKING_SET_WINDOW_M = 5.0  # obstacles within the walker's reach + this of its root go into the working model
+WORKING_SET_SLACK_M = 0.5  # root travel allowed within one control tick (6 steps): 0.5 m = 40 m/s
 
 
 @dataclass
@@ -38,37 +43,114 @@ class _Push:
     torque: tuple[float, float, float]
 
 
+def _obstacle_geoms(m: mujoco.MjModel) -> list[int]:
+    return [
+        i
+        for i in range(m.ngeom)
+        if (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, i) or "").startswith("obstacle_")
+    ]
+
+
+def walker_reach(m: mujoco.MjModel, root_body: int) -> float:
+    """An upper bound (m) on the distance from the root body's origin to any point of any geom of its
+    subtree, over every joint configuration (hinges rotate about their anchors; triangle inequality)."""
+    reach_body = np.zeros(m.nbody)  # bound on |point - parent origin| contributed down the chain
+    for b in range(1, m.nbody):  # parents come before children
+        if b == root_body:
+            continue
+        hop = float(np.linalg.norm(m.body_pos[b]))
+        for j in range(m.body_jntadr[b], m.body_jntadr[b] + m.body_jntnum[b]):
+            if m.jnt_type[j] != mujoco.mjtJoint.mjJNT_HINGE:
+                raise ValueError("walker_reach handles hinge joints below the root only")
+            hop += 2.0 * float(np.linalg.norm(m.jnt_pos[j]))
+        parent = m.body_parentid[b]
+        reach_body[b] = (reach_body[parent] if parent != root_body else 0.0) + hop
+    best = 0.0
+    for g in range(m.ngeom):
+        b = m.geom_bodyid[g]
+        if b == 0:
+            continue
+        r = reach_body[b] + float(np.linalg.norm(m.geom_pos[g])) + float(m.geom_rbound[g] + m.geom_margin[g])
+        best = max(best, r)
+    return best
+
+
+class _WorkingSet:
+    """The obstacles the walker can touch soon, as a small working model for the physics.
+
+    Every obstacle geom's ground footprint lies within its bounding circle (centre ``geom_pos`` xy, radius
+    ``geom_rbound``); every walker geom lies within ``reach`` of the root body's origin whatever the joint
+    angles. A working model built around root position c holds each obstacle one of whose circles comes
+    within ``reach + window`` of c. While the root stays within ``window - slack`` of c (checked before
+    every control tick; ``slack`` is the root travel allowed during one tick), every obstacle left out is
+    more than ``slack`` beyond the walker's reach, so no contact with it can be missed. The working model
+    is the full scene's model with fewer world geoms, in the same order; MuJoCo's contacts and their order
+    (sorted by geom id within a body pair) are then the same, so the physics is bit for bit the full
+    scene's (tests/core/test_dense.py checks this against a replay of the full model).
+    """
+
+    def __init__(self, walker, obstacles, full: mujoco.MjModel, root_body: int) -> None:
+        self.walker = walker
+        self.obstacles = tuple(obstacles)
+        gids = _obstacle_geoms(full)
+        owner = np.array(
+            [int(mujoco.mj_id2name(full, mujoco.mjtObj.mjOBJ_GEOM, g).split("_")[1]) for g in gids]
+        )
+        self.owner = owner
+        self.xy = full.geom_pos[gids, :2].copy()
+        self.r = full.geom_rbound[gids] + full.geom_margin[gids] + full.geom_gap[gids]
+        self.reach = walker_reach(full, root_body)
+        self.window = WORKING_SET_WINDOW_M
+        self.slack = WORKING_SET_SLACK_M
+        self.centre = np.array([np.inf, np.inf])
+        self.n_builds = 0
+        self.included = np.zeros(0, dtype=np.int64)
+
+    def valid(self, x: float, y: float) -> bool:
+        return math.hypot(x - self.centre[0], y - self.centre[1]) <= self.window - self.slack
+
+    def build(self, x: float, y: float) -> mujoco.MjModel:
+        gap = np.hypot(self.xy[:, 0] - x, self.xy[:, 1] - y) - self.r
+        keep = np.unique(self.owner[gap <= self.reach + self.window])
+        self.included = keep
+        self.centre = np.array([x, y])
+        self.n_builds += 1
+        return build_model(self.walker, tuple(self.obstacles[i] for i in keep.tolist()))
+
+
 class Simulation:
     def __init__(self, scenario: Scenario) -> None:
         self.scenario = scenario
         w = scenario.walker
         self.body = body_dimensions(w.height_m, w.mass_kg, w.sex)
-        self.model = build_model(w, scenario.obstacles)
-        self.data = mujoco.MjData(self.model)
-        m, d = self.model, self.data
+        self.model = build_model(w, scenario.obstacles)  # the full scene: what the result records
+        m = self.model
+        ob_g = _obstacle_geoms(m)
+        self.obstacle_gids = np.array(ob_g, dtype=np.int64)
+        # the walker alone (the controller's kinematics), and the working set of obstacles, if worth it
+        self.kin_model = build_model(w) if ob_g else m
+        self.torso_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
+        self.working_set = (
+            _WorkingSet(w, scenario.obstacles, m, self.torso_id)
+            if len(ob_g) > WORKING_SET_MIN_GEOMS
+            else None
+        )
         self.dt = float(m.opt.timestep)
         heading = math.radians(scenario.start.heading_deg)
-        d.qpos[:] = standing_qpos(m, self.body, scenario.start.position, heading)
+        q_start = standing_qpos(self.kin_model, self.body, scenario.start.position, heading)
+        self._use_model(
+            self.working_set.build(float(q_start[0]), float(q_start[1])) if self.working_set else m, None
+        )
+        d = self.data
+        d.qpos[:] = q_start
         d.qvel[:] = 0.0
-        mujoco.mj_forward(m, d)
+        mujoco.mj_forward(self.sim_model, d)
         self.qvel0 = d.qvel.copy()
 
         self.ids = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n) for n in BODIES}
-        self.torso_id = self.ids["torso"]
         self.foot_ids = {"l": self.ids["foot_l"], "r": self.ids["foot_r"]}
-        self.sole_gids = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"sole_{s}") for s in "lr"}
-        self.floor_gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
-        ob_g = [
-            i
-            for i in range(m.ngeom)
-            if (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, i) or "").startswith("obstacle_")
-        ]
-        self.obstacle_gids = np.array(ob_g, dtype=np.int64)
-        self._obstacle_set = frozenset(ob_g)
         self._contact_step = -1
         self._contact_cache = (False, False, False, False)
-        self.body_geom_mask = np.zeros(m.ngeom, dtype=bool)
-        self.body_geom_mask[np.nonzero(m.geom_bodyid > 0)[0]] = True
         self.act_qadr = np.array([m.jnt_qposadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
         self.act_index = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i): i for i in range(m.nu)}
         self._act_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu)]
@@ -85,12 +167,12 @@ class Simulation:
         self.step = 0
         self._last_com = d.subtree_com[self.torso_id].copy()
         self._com_vel = np.zeros(3)
-        self.controller.attach_model(m)
+        self.controller.attach_model(self.kin_model)
         pelvis, q0 = self.controller.standing_pose(self._measure())
         d.qpos[0:3] = pelvis
         for name, i in self.act_index.items():
             d.qpos[self.act_qadr[i]] = q0[name]
-        mujoco.mj_forward(m, d)
+        mujoco.mj_forward(self.sim_model, d)
         self.qpos0 = d.qpos.copy()
         self.standing_height = float(d.xpos[self.torso_id, 2])
         self.navigator = make_navigator(scenario, self.body)
@@ -124,6 +206,30 @@ class Simulation:
             self._finish("unreachable", self.navigator.message)
 
     # ------------------------------------------------------------------------------------------------
+    def _use_model(self, sim_model: mujoco.MjModel, state: np.ndarray | None) -> None:
+        """Simulate on ``sim_model`` from now on (the full model or a working model), with ``state``
+        (mjSTATE_INTEGRATION of the previous one) if given."""
+        m = sim_model
+        self.sim_model = m
+        self.data = mujoco.MjData(m)
+        if state is not None:
+            mujoco.mj_setState(m, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
+        self.sole_gids = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"sole_{s}") for s in "lr"}
+        self.floor_gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        self._obstacle_set = frozenset(_obstacle_geoms(m))
+
+    def _refresh_working_set(self) -> None:
+        """Before a tick's steps: rebuild the working model if the root may leave its window this tick."""
+        ws = self.working_set
+        q = self.data.qpos
+        x, y = float(q[0]), float(q[1])
+        if ws.valid(x, y):
+            return
+        size = mujoco.mj_stateSize(self.sim_model, mujoco.mjtState.mjSTATE_INTEGRATION)
+        state = np.empty(size)
+        mujoco.mj_getState(self.sim_model, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
+        self._use_model(ws.build(x, y), state)
+
     def _compile_pushes(self) -> list[_Push]:
         out = []
         k = CONTROL_DECIMATION
@@ -202,7 +308,7 @@ class Simulation:
         return min(1.0, self.step / max(1, self.max_steps))
 
     def _tick(self) -> None:
-        m, d = self.model, self.data
+        m, d = self.sim_model, self.data
         k = min(CONTROL_DECIMATION, self.max_steps - self.step)
         meas = self._measure()
         heading = math.atan2(meas.pelvis_rot[1][0], meas.pelvis_rot[0][0])
@@ -225,6 +331,9 @@ class Simulation:
                     d.xfrc_applied[p.body_id, :3] += p.force
                     d.xfrc_applied[p.body_id, 3:] += p.torque
         self.ctrl_log[self.step : self.step + k] = ctrl
+        if self.working_set is not None:
+            self._refresh_working_set()  # carries ctrl and the applied forces over
+            m, d = self.sim_model, self.data
         # never step past a frame boundary within a tick: frames are recorded exactly
         nxt = self.frame_steps[self.frame_index + 1] if self.frame_index + 1 < len(self.frame_steps) else None
         if nxt is not None and self.step < nxt < self.step + k:
@@ -321,15 +430,17 @@ class Simulation:
         n = self.frame_index + 1
         qpos = np.array(self.frames_qpos[:n])
         qvel = np.array(self.frames_qvel[:n])
-        # body poses and centre of mass per frame, from the recorded states (exact, not one step stale)
-        kd = mujoco.MjData(m)
+        # body poses and centre of mass per frame, from the recorded states (exact, not one step stale; the
+        # walker-only model gives the same body poses without the obstacles' geoms)
+        km = self.kin_model
+        kd = mujoco.MjData(km)
         xpos = np.zeros((n, m.nbody, 3))
         xquat = np.zeros((n, m.nbody, 4))
         com = np.zeros((n, 3))
         for i in range(n):
             kd.qpos[:] = qpos[i]
-            mujoco.mj_kinematics(m, kd)
-            mujoco.mj_comPos(m, kd)
+            mujoco.mj_kinematics(km, kd)
+            mujoco.mj_comPos(km, kd)
             xpos[i] = kd.xpos
             xquat[i] = kd.xquat
             com[i] = kd.subtree_com[self.torso_id]

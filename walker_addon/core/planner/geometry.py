@@ -294,6 +294,9 @@ class ObstacleMap:
         self._graph_cache: dict = {}
         self._raster_cache: dict = {}
         self._blocks: dict = {}
+        self._near_cache: dict = {}
+        self._group_cache: dict = {}
+        self._cell_obs_start_py: list[int] | None = None
         if self.n == 0:
             self.bbox = np.zeros((0, 4))
             self.edge_a = self.edge_b = np.zeros((0, 2))
@@ -310,6 +313,7 @@ class ObstacleMap:
         self.edge_a = np.concatenate(polys)
         self.edge_b = np.concatenate([np.roll(p, -1, axis=0) for p in polys])
         self.edge_owner = np.concatenate([np.full(len(p), i) for i, p in enumerate(polys)])
+        self._edge_start = np.concatenate([[0], np.cumsum([len(p) for p in polys])]).astype(np.int64)
         lo = self.bbox[:, :2].min(axis=0)
         hi = self.bbox[:, 2:].max(axis=0)
         ext = float(max(hi[0] - lo[0], hi[1] - lo[1]))
@@ -370,11 +374,59 @@ class ObstacleMap:
         if self.n == 0:
             return np.zeros(0, dtype=np.int64)
         x, y = float(xy[0]), float(xy[1])
-        ids = np.unique(self._gather(self._cells_box(x - r, y - r, x + r, y + r), *self._obs_index()))
-        b = self.bbox[ids]
+        ids, b = self._cell_candidates(x - r, y - r, x + r, y + r)
+        if len(ids) == 0:
+            return ids
         dx = np.maximum(np.maximum(b[:, 0] - x, x - b[:, 2]), 0.0)
         dy = np.maximum(np.maximum(b[:, 1] - y, y - b[:, 3]), 0.0)
         return ids[dx * dx + dy * dy <= r * r]
+
+    def _cell_candidates(self, xmin: float, ymin: float, xmax: float, ymax: float):
+        """(sorted unique ids, their bboxes) of the obstacles listed in the grid cells of a box. Cached per
+        cell range: a walker querying around itself every tick stays in the same cells for many ticks."""
+        cs, x0, y0, nx1, ny1 = self.cell, self.x0, self.y0, self.nx - 1, self.ny - 1
+        # as _cell_range, for one box
+        i0 = min(max(math.floor((xmin - x0) / cs), 0), nx1)
+        i1 = min(max(math.floor((xmax - x0) / cs), 0), nx1)
+        j0 = min(max(math.floor((ymin - y0) / cs), 0), ny1)
+        j1 = min(max(math.floor((ymax - y0) / cs), 0), ny1)
+        key = (i0, i1, j0, j1)
+        hit = self._near_cache.get(key)
+        if hit is not None:
+            return hit
+        if self._cell_obs_start_py is None:
+            self._cell_obs_start_py = self._cell_obs_start.tolist()
+        start, items, ny = self._cell_obs_start_py, self._cell_obs, self.ny
+        # a row of cells i, j0..j1 is one contiguous run of the CSR list
+        runs = [items[start[i * ny + j0] : start[i * ny + j1 + 1]] for i in range(i0, i1 + 1)]
+        ids = np.unique(np.concatenate(runs)).astype(np.int64)
+        if len(self._near_cache) > 256:
+            self._near_cache.clear()
+        hit = self._near_cache[key] = (ids, self.bbox[ids])
+        return hit
+
+    def _edge_group(self, ids: np.ndarray):
+        """The edges of obstacles ``ids`` back to back, with what distances() needs of them (cached)."""
+        key = ids.tobytes()
+        g = self._group_cache.get(key)
+        if g is not None:
+            return g
+        es = self._edge_start
+        first, last = es[ids], es[ids + 1]
+        cnt = last - first
+        offs = np.concatenate([[0], np.cumsum(cnt)[:-1]]).astype(np.int64)
+        eidx = np.arange(int(cnt.sum())) + np.repeat(first - offs, cnt)
+        a, b = self.edge_a[eidx], self.edge_b[eidx]
+        ab = b - a
+        den = np.maximum((ab * ab).sum(axis=1), 1e-300)
+        ay, by = a[:, 1].copy(), b[:, 1].copy()
+        bay = by - ay
+        bay[bay == 0.0] = 1.0  # horizontal edges never cross a scan line (their xint is not used)
+        runs = list(zip(offs.tolist(), (offs + cnt).tolist(), strict=True))
+        if len(self._group_cache) > 256:
+            self._group_cache.clear()
+        g = self._group_cache[key] = (a, ab, den, offs, runs, a[:, 0].copy(), ay, by, b[:, 0] - a[:, 0], bay)
+        return g
 
     def _obs_index(self):
         return self._cell_obs_start, self._cell_obs
@@ -386,19 +438,22 @@ class ObstacleMap:
         footprint's boundary (the virtual sensor: phi and r come from it).
         """
         ids = self.near(xy, r)
+        if len(ids) == 0:
+            return ids, np.empty(0), np.empty((0, 2))
         p = np.asarray(xy, dtype=float)
-        d = np.empty(len(ids))
-        cl = np.empty((len(ids), 2))
-        for k, i in enumerate(ids):
-            poly = self.polys[i]
-            a, b = poly, np.roll(poly, -1, axis=0)
-            ab = b - a
-            t = np.clip(np.sum((p - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-300), 0, 1)
-            q = a + t[:, None] * ab
-            dd = np.hypot(q[:, 0] - p[0], q[:, 1] - p[1])
-            m = int(np.argmin(dd))
-            cl[k] = q[m]
-            d[k] = -dd[m] if point_in_polygon(p[None], poly)[0] else dd[m]
+        px, py = float(p[0]), float(p[1])
+        a, ab, den, offs, runs, ax, ay, by, bax, bay = self._edge_group(ids)
+        t = np.clip(((p - a) * ab).sum(axis=1) / den, 0, 1)
+        q = a + t[:, None] * ab
+        dd = np.hypot(q[:, 0] - px, q[:, 1] - py)
+        # nearest edge of each obstacle (the first on ties, as argmin); even-odd inside test as
+        # point_in_polygon
+        m = [lo + int(dd[lo:hi].argmin()) for lo, hi in runs]
+        cl = q[m]
+        dmin = dd[m]
+        cross = ((ay > py) != (by > py)) & (px < ax + (py - ay) * bax / bay)
+        inside = np.add.reduceat(cross, offs, dtype=np.int64) % 2 == 1
+        d = np.where(inside, -dmin, dmin)
         return ids, d, cl
 
     def clearance(self, points: np.ndarray, max_r: float = 2.0) -> np.ndarray:

@@ -162,21 +162,35 @@ def _min_clearance(sim, res) -> float | None:
     if sim.obstacle_gids.size == 0:
         return None
     d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)  # the obstacles' (static) geom poses
     body_g = np.nonzero(m.geom_bodyid > 0)[0]
+    # the walker's geom poses per frame from the walker-only model (the same geoms, in the same order)
+    km = getattr(sim, "kin_model", m)
+    kd = mujoco.MjData(km)
+    kin_g = np.nonzero(km.geom_bodyid > 0)[0]
     best = math.inf
     fromto = np.zeros(6)
-    # coarse filter per frame: obstacles whose bounding radius is near the COM
+    # coarse filter per frame: obstacles whose bounding radius is near the COM (first the ones that can
+    # pass it for any frame: within reach of the box around the whole COM path)
     ob = sim.obstacle_gids
     ob_xy = m.geom_pos[ob, :2]
     ob_r = m.geom_rbound[ob]
     stride = max(1, len(res.qpos) // 600)
-    for i in range(0, len(res.qpos), stride):
+    frames = range(0, len(res.qpos), stride)
+    c_all = res.com[list(frames), :2]
+    lo, hi = c_all.min(axis=0), c_all.max(axis=0)
+    gap_box = np.hypot(*(np.maximum(np.maximum(lo - ob_xy, ob_xy - hi), 0.0)).T) - ob_r
+    cand = np.nonzero(gap_box < 1.5 + 1e-9)[0]
+    ob_c, ob_xy_c, ob_r_c = ob[cand], ob_xy[cand], ob_r[cand]
+    for i in frames:
         c = res.com[i, :2]
-        near = ob[np.hypot(*(ob_xy - c).T) - ob_r < 1.5]
+        near = ob_c[np.hypot(*(ob_xy_c - c).T) - ob_r_c < 1.5]
         if near.size == 0:
             continue
-        d.qpos[:] = res.qpos[i]
-        mujoco.mj_kinematics(m, d)
+        kd.qpos[:] = res.qpos[i]
+        mujoco.mj_kinematics(km, kd)
+        d.geom_xpos[body_g] = kd.geom_xpos[kin_g]
+        d.geom_xmat[body_g] = kd.geom_xmat[kin_g]
         for og in near:
             for bg in body_g:
                 dist = mujoco.mj_geomDistance(m, d, int(bg), int(og), 2.0, fromto)

@@ -124,9 +124,19 @@ class Scenario:
 
     def to_dict(self) -> dict[str, Any]:
         """The normalized scenario (every default filled in) as plain JSON-able data."""
-        d = asdict(self)
+        d = _plain(self)
         d["waypoints"] = [list(w) for w in self.waypoints]
         return json.loads(json.dumps(d))
+
+
+def _plain(v: Any) -> Any:
+    """``dataclasses.asdict`` for the scenario's frozen dataclasses of numbers, strings and tuples, without
+    its deep copies (a scenario of thousands of obstacles converts in milliseconds)."""
+    if hasattr(v, "__dataclass_fields__"):
+        return {k: _plain(getattr(v, k)) for k in v.__dataclass_fields__}
+    if isinstance(v, (tuple, list)):
+        return type(v)(_plain(x) for x in v)
+    return v
 
 
 # ----------------------------------------------------------------------------------------------------------

@@ -43,14 +43,14 @@ SOLE_MARGIN = 0.02  # m kept inside the sole's edges when moving the centre of p
 MAX_TURN_PER_STEP = math.radians(40.0)
 STEP_GROWTH = 0.3  # leg lengths: how much longer each step may be than the last, starting
 SWING_FORWARD_END = 0.934  # share of the swing by which the foot has come forwards
-EARLY_CONTACT_U = 0.767  # a swing foot that touches down after this share of the swing ends the step
-STEP_MARGIN = 0.074  # m: footsteps land this much short of where the pendulum says
-STEP_GAIN_FWD = 0.838  # share of the predicted capture-point error taken up by the next step
-STEP_GAIN_LAT = 0.866
+EARLY_CONTACT_U = 0.902  # a swing foot that touches down after this share of the swing ends the step
+STEP_MARGIN = 0.096  # m: footsteps land this much short of where the pendulum says
+STEP_GAIN_FWD = 0.758  # share of the predicted capture-point error taken up by the next step
+STEP_GAIN_LAT = 0.947
 PATH_GAIN = 0.3  # share of the sideways drift off the walking line corrected per step
-K_SPEED = 0.164  # s: footstep shortening per m/s of missing speed
+K_SPEED = 0.141  # s: footstep shortening per m/s of missing speed
 SPEED_BRAKE = 0.0  # share of the speed feedback used to slow down (1 = as to speed up)
-ACCEL = 0.326  # m/s^2: the gait's speed set point changes at most this fast
+ACCEL = 0.290  # m/s^2: the gait's speed set point changes at most this fast
 ADJUST_STOP_S = 0.08  # s before touch-down after which the swing target stays put
 SPEED_LEAD = 1.333  # m/s: how far the gait's speed set point may lead the body's
 MAX_REACH = 0.75  # leg lengths: the longest step ahead of the stance ankle
@@ -59,9 +59,16 @@ STAND_SPEED_MPS = 0.2  # the walker stands (stops stepping) once its centre of m
 STAND_SETTLE_RATE = 2.0  # 1/s
 RECOVERY_MARGIN_M = 0.02  # a standing capture point this far outside the feet starts a step
 DIP_FROM_FEET = True
-DIP_SCALE = 0.478  # share of the reach-limited pelvis dip taken in double support
+DIP_SCALE = 0.614  # share of the reach-limited pelvis dip taken in double support
 HEEL_RISE_S = 0.18  # the trailing heel lifts this long before toe-off
 HEEL_RISE_MAX = math.radians(27.4)
+# Share of each step's double support spent after touch-down before the trailing foot lifts (the rest is
+# planned before touch-down; a foot that lands early cuts that part short, so more after it keeps the double
+# support near people's ~20 % of the cycle and the trailing leg loaded while the new stance leg takes weight).
+DS_LIFT = 0.674
+PUSH_OFF = 0.258  # share of the body weight the trailing toes push with in that double support
+PUSH_OFF_TOE = 0.09  # m ahead of the ankle: where that push acts
+PELVIS_DROP = 0.012  # body heights: the pelvis at mid-stance sits this far below the straight legs' reach
 
 
 def wrap(a: float) -> float:
@@ -145,7 +152,7 @@ class WalkController:
         self.style = style
         self.L = body.leg_length
         self.leg = body.thigh.length + body.shank.length
-        self.z_pelvis = body.hip_height - 0.012 * body.height
+        self.z_pelvis = body.hip_height - PELVIS_DROP * body.height
         self.omega = math.sqrt(G / (0.55 * body.height))
         self.half_width = body.hip_half_width
         self.clearance = style.step_height_m
@@ -353,7 +360,7 @@ class WalkController:
             sp = tel.plan or plan
             T = sp.step_time_s
             t_sw = T - sp.double_support_s
-            u_sw = (tel.step_time - 0.5 * sp.double_support_s) / t_sw
+            u_sw = (tel.step_time - DS_LIFT * sp.double_support_s) / t_sw
             if tel.step_time >= T or (u_sw > EARLY_CONTACT_U and m.contact[other(tel.stance)]):
                 self._touch_down(m, plan)
                 sp = tel.plan or plan
@@ -401,7 +408,7 @@ class WalkController:
         tel.stance = "l" if dl < dr else "r"
         tel.phase = "walk"
         tel.plan = plan
-        tel.step_time = 0.5 * plan.double_support_s  # lift the other foot at once
+        tel.step_time = DS_LIFT * plan.double_support_s  # lift the other foot at once
         self.stopping = True
         self.stopped_at = None
         self.x_r = [m.com[0], m.com[1]]
@@ -466,7 +473,7 @@ class WalkController:
             )
             zmp = self._clip_to_sole(st, (r_nom[0] + shift[0], r_nom[1] + shift[1]))
         # what the clipped centre of pressure cannot do, the next footstep does
-        if rem > 0.0 and tel.step_time < T - 0.5 * sp.double_support_s - ADJUST_STOP_S:
+        if rem > 0.0 and tel.step_time < T - (1.0 - DS_LIFT) * sp.double_support_s - ADJUST_STOP_S:
             e = math.exp(self.omega * rem)
             # predicted capture point at touch-down with the centre of pressure rolling on from ``zmp``
             end = (zmp[0] + (t[0] - r_nom[0]), zmp[1] + (t[1] - r_nom[1]))
@@ -552,7 +559,7 @@ class WalkController:
         swing_u = None
         if tel.phase == "walk":
             t_sw = T - Tds
-            swing_u = (tel.step_time - 0.5 * Tds) / t_sw
+            swing_u = (tel.step_time - DS_LIFT * Tds) / t_sw
         # foot poses: planted (flat, or heel rising before toe-off) and swinging
         poses: dict[str, tuple[float, float, float, float, float]] = {}
         for s in "lr":
@@ -575,7 +582,7 @@ class WalkController:
                 poses[sw] = self._swing_pose(sw, 1.0) if sw in self.lift else poses[sw]
         # trailing heel rise before the step boundary too (the next step's swing foot is this stance foot)
         if tel.phase == "walk" and swing_u is not None and swing_u > 0.0:
-            t_to_lift = (T - tel.step_time) + 0.5 * Tds
+            t_to_lift = (T - tel.step_time) + DS_LIFT * Tds
             rise = min(HEEL_RISE_S, Tds)
             if t_to_lift < rise and self.speed > 0.2:
                 th = HEEL_RISE_MAX * min(1.0, self.speed / 1.2) * (1.0 - t_to_lift / rise)
@@ -641,6 +648,12 @@ class WalkController:
             jp, jr = f"ankle_{st}_pitch", f"ankle_{st}_roll"
             q[jp] = m.joint_q[jp] + (tau_pitch + kv * m.joint_qd[jp]) / kp
             q[jr] = m.joint_q[jr] + (tau_roll + kv * m.joint_qd[jr]) / kp
+        elif PUSH_OFF > 0.0 and swing_u is not None and swing_u < 0.0:
+            # double support, the trailing foot still down: its ankle pushes off (plantarflexion torque)
+            jp = f"ankle_{sw}_pitch"
+            ramp = min(1.0, tel.step_time / max(1e-3, DS_LIFT * sp.double_support_s))
+            tau = -PUSH_OFF * ramp * self.b.mass * G * PUSH_OFF_TOE
+            q[jp] = m.joint_q[jp] + (tau + self.ankle_kv * m.joint_qd[jp]) / self.ankle_kp
         self._last_pelvis = (px, py, pz)
         return q
 

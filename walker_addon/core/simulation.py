@@ -26,6 +26,8 @@ from .scenario import Scenario
 STILL_SPEED_MPS = 0.05  # standing still: the centre of mass slower than this
 STILL_FOR_S = 0.5  # for this long
 CONTROL_DECIMATION = 6  # physics steps per control tick (2 ms steps -> 83 Hz control)
+SEED_ARM_RAD = math.radians(3.0)  # seeds other than 0: arm joints start up to this far off their pose
+SEED_DRIFT_MPS = 0.03  # and the body with this much horizontal velocity (standard deviation)
 FALL_HEIGHT_FRACTION = 0.55  # torso below this share of its standing height = fallen
 # Many obstacles: the physics runs on a working model holding only the obstacles the walker can reach
 # before the next rebuild (see _WorkingSet); the result records the full scene, which replays bit for bit.
@@ -172,8 +174,17 @@ class Simulation:
         d.qpos[0:3] = pelvis
         for name, i in self.act_index.items():
             d.qpos[self.act_qadr[i]] = q0[name]
+        if scenario.seed != 0:
+            # another seed, another start: the arms a little off their pose and the body already drifting a
+            # few cm/s, so that runs with different seeds test the balance rather than repeat one motion
+            rng = np.random.default_rng(scenario.seed)
+            for name, i in self.act_index.items():
+                if name.startswith(("shoulder", "elbow")):
+                    d.qpos[self.act_qadr[i]] += rng.uniform(-SEED_ARM_RAD, SEED_ARM_RAD)
+            d.qvel[0:2] = rng.normal(0.0, SEED_DRIFT_MPS, size=2)
         mujoco.mj_forward(self.sim_model, d)
         self.qpos0 = d.qpos.copy()
+        self.qvel0 = d.qvel.copy()
         self.standing_height = float(d.xpos[self.torso_id, 2])
         self.navigator = make_navigator(scenario, self.body)
         self.plan = self.navigator.plan_xy

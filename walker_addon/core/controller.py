@@ -189,6 +189,7 @@ class WalkController:
         self.stopping = False
         self.cmd = Command()
         self._kin = None
+        self._xi_cache = None
 
     # ------------------------------------------------------------------------------------------------
     def _feet_centre(self) -> tuple[float, float]:
@@ -253,7 +254,17 @@ class WalkController:
         return max(0.0, (f.x - st.x) * math.cos(st.yaw) + (f.y - st.y) * math.sin(st.yaw))
 
     def _xi_end(self, steps: list[Foot], plan: StepPlan) -> tuple[float, float]:
-        """Capture point at the end of the current step, found backwards from the last planned footstep."""
+        """Capture point at the end of the current step, found backwards from the last planned footstep
+        (the same for every tick of a step: cached on the plan it depends on)."""
+        key = (steps, plan, self.stopping, self.tel.stance, self.feet[self.tel.stance])
+        c = self._xi_cache
+        if c is not None and all(a is b for a, b in zip(c[0], key, strict=True)):
+            return c[1]
+        xi = self._xi_end_solve(steps, plan)
+        self._xi_cache = (key, xi)
+        return xi
+
+    def _xi_end_solve(self, steps: list[Foot], plan: StepPlan) -> tuple[float, float]:
         if not steps:
             return self._feet_centre()
         if self.stopping:

@@ -82,6 +82,7 @@ class Navigator:
         off_path_m: float = 1.0,
         replan_interval_s: float = 1.0,
         replan: bool = True,
+        heading_blend_rate: float = 1.5,
     ) -> None:
         self.lim = limits or WalkerLimits()
         self.goal = np.asarray(goal_xy, dtype=float)
@@ -108,6 +109,11 @@ class Navigator:
         self.last_replan = -1e9
         self.n_replans = 0
         self.done = False
+        # heading used for steering: the commanded yaw rate integrated, pulled towards the measured heading
+        # at heading_blend_rate (1/s); 0 = steer on the measured heading
+        self.heading_blend = float(heading_blend_rate)
+        self.heading_est: float | None = None
+        self.w_cmd = 0.0
         self._set_plan(plan)
 
     # -- route bookkeeping ------------------------------------------------------------------------------
@@ -231,6 +237,26 @@ class Navigator:
         d = segment_segment_distance(p, target, poly, np.roll(poly, -1, axis=0))
         return float(d.min()) >= self.lim.half_width_m + 0.1
 
+    def _steering_heading(self, heading: float, dt: float) -> float:
+        """The heading the walk is steered on: a complementary filter of command and measurement.
+
+        The gait turns its footsteps towards the integral of the commanded yaw rate, and the trunk follows
+        a step or two later, swaying with every step. Steering on that measurement closes the loop around
+        half a second of delay: at walking speed the yaw commands then swing from side to side with growing
+        amplitude and the sideways balance steps that follow can throw the walker over or into an obstacle.
+        So the commanded yaw rate is integrated at once (the turn the gait has been asked for) and the
+        estimate is pulled towards the measured heading at ``heading_blend_rate`` (drift, pushes,
+        turns the gait could not follow). On the spot (and before, while slowing for it) the measurement is
+        used as it is.
+        """
+        if self.heading_blend <= 0.0 or self.heading_est is None or self.tip:
+            self.heading_est = float(heading)
+        else:
+            pred = self.heading_est + self.w_cmd * dt
+            k = min(1.0, self.heading_blend * dt)
+            self.heading_est = wrap_angle(pred + k * wrap_angle(heading - pred))
+        return self.heading_est
+
     # -- the control step -------------------------------------------------------------------------------
     def command(self, t: float, x: float, y: float, heading_rad: float, speed_now: float) -> NavCommand:
         """One control step. ``t`` in s, pose in world metres / rad (CCW from +x), ``speed_now`` in m/s."""
@@ -241,6 +267,7 @@ class Navigator:
         self.t_prev = t
         p = np.array([x, y], dtype=float)
         v_now = max(0.0, float(speed_now))
+        heading_rad = self._steering_heading(heading_rad, dt)
 
         while (
             self.next_wp < len(self.waypoints) and np.hypot(*(self.waypoints[self.next_wp] - p)) <= self.tol
@@ -377,6 +404,7 @@ class Navigator:
                 -min(lim.yaw_rate_walk_max, v_now / lim.turn_radius_m),
                 min(min(lim.yaw_rate_walk_max, v_now / lim.turn_radius_m), w),
             )
+        self.w_cmd = float(w)
         return NavCommand(float(v), float(w), mode, mode == "done")
 
 

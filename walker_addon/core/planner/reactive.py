@@ -29,6 +29,9 @@ from .geometry import (
 )
 from .global_plan import PlanResult, plan_route
 
+CORNER_SLACK_M = 0.05  # how far outside a bend of the route the walker may swing when taking it at speed
+SHARP_CURVE_SPEED = 0.45  # m/s: a bend tighter than the gait's turning radius is walked this fast
+
 
 @dataclass(frozen=True)
 class WalkerLimits:
@@ -133,10 +136,12 @@ class Navigator:
             kappa = np.zeros(n)
             kappa[1:-1] = turn / np.maximum(ds, 1e-6)
             self.kappa = kappa
+            self.v_curve = self._corner_speeds(turn, ds)
         else:
             self.seg_len = np.zeros(0)
             self.s = np.zeros(max(n, 1))
             self.kappa = np.zeros(max(n, 1))
+            self.v_curve = np.full(max(n, 1), self.lim.v_max)
         self.spacing = float(np.median(self.seg_len)) if len(self.seg_len) else 0.15
 
     def _project(self, p: np.ndarray) -> float:
@@ -160,6 +165,41 @@ class Navigator:
         f = (s_target - self.s[j - 1]) / max(self.s[j] - self.s[j - 1], 1e-9)
         return a + f * (b - a), False
 
+    def _corner_speeds(self, turn: np.ndarray, ds: np.ndarray) -> np.ndarray:
+        """Speed (m/s) at which each route sample's curve can be walked, per bend of the route.
+
+        A bend (a run of samples where the route turns) of total angle ``a`` over length ``l`` is walked at
+        speed v on an arc of radius max(turn_radius, v / yaw_rate_walk_max) (what the gait can follow),
+        which lies outside the route's own arc by at most ``CORNER_SLACK_M`` when its radius is at most
+        l / a + CORNER_SLACK_M / (1 / cos(a / 2) - 1). So a slight bend (a fillet shrunk to a kink next to
+        an obstacle) is walked at speed, and only a bend that needs a tighter arc than the gait's turning
+        radius is walked at ``SHARP_CURVE_SPEED``.
+        """
+        lim = self.lim
+        n = len(turn) + 2
+        v = np.full(n, lim.v_max)
+        bending = turn > 1e-6
+        i = 0
+        while i < len(turn):
+            if not bending[i]:
+                i += 1
+                continue
+            j = i
+            while j + 1 < len(turn) and bending[j + 1]:
+                j += 1
+            a = float(turn[i : j + 1].sum())
+            length = float(ds[i : j + 1].sum())
+            sag = 1.0 / math.cos(min(0.5 * a, 1.5)) - 1.0
+            r_ok = length / max(a, 1e-9) + CORNER_SLACK_M / max(sag, 1e-9)
+            vc = (
+                SHARP_CURVE_SPEED
+                if r_ok < lim.turn_radius_m
+                else min(lim.v_max, lim.yaw_rate_walk_max * r_ok)
+            )
+            v[i + 1 : j + 2] = vc
+            i = j + 1
+        return v
+
     def _curve_speed(self) -> float:
         """Highest speed from which the walker can still slow for the curves of the next few metres."""
         lim = self.lim
@@ -167,11 +207,8 @@ class Navigator:
         hi = min(n, self.idx + int(3.0 / max(self.spacing, 1e-3)) + 1)
         if hi <= self.idx + 1:
             return lim.v_max
-        k = self.kappa[self.idx : hi]
+        vc = self.v_curve[self.idx : hi]
         ahead = self.s[self.idx : hi] - self.s[self.idx]
-        # a curve of curvature k can be walked at v with v * k <= yaw_rate_walk_max (and k <= 1/turn_radius)
-        vc = np.where(k > 1e-6, lim.yaw_rate_walk_max / np.maximum(k, 1e-6), lim.v_max)
-        vc = np.where(k > 1.0 / lim.turn_radius_m, 0.45, np.minimum(vc, lim.v_max))
         v_ok = np.sqrt(vc**2 + 2.0 * 0.8 * lim.accel * ahead)
         return float(min(lim.v_max, v_ok.min()))
 

@@ -533,6 +533,75 @@ def test_navigator_cost_uses_only_the_local_index():
 # the closed-loop suite
 
 
+def _swaying_delayed_walk(
+    blend: float, delay_s: float, sway_deg: float = 4.0, t_max: float = 16.0, kick_deg: float = 0.0
+):
+    """Walk a straight route like the gait does: the heading turns ``delay_s`` after the yaw command and the
+    measured (trunk) heading sways with every step; at 4 s the walker may be turned by ``kick_deg`` (a
+    push). Returns (max |yaw command|, max |cross-track|) over the second half, once the start transient
+    is over."""
+    lim = WalkerLimits(v_max=1.3, turn_radius_m=1.5, yaw_rate_walk_max=0.6)
+    omap = ObstacleMap([])
+    res = plan_route((0, 0), 0.0, (24.0, 0.0), [], omap, 0.45)
+    nav = Navigator(res, (24.0, 0.0), 0.5, omap, lim, heading_blend_rate=blend)
+    dt = 1.0 / 30.0
+    x, y, th, v = 0.0, 0.3, 0.0, 1.3
+    nav.v_cmd = v
+    queue = [0.0] * int(round(delay_s / dt))
+    ws, ys = [], []
+    t = 0.0
+    while t < t_max:
+        if kick_deg and abs(t - 4.0) < 0.5 * dt:
+            th += math.radians(kick_deg)
+        c = nav.command(t, x, y, th + math.radians(sway_deg) * math.sin(2 * math.pi * 0.9 * t), v)
+        queue.append(c.yaw_rate_rps)
+        th += queue.pop(0) * dt
+        x += v * math.cos(th) * dt
+        y += v * math.sin(th) * dt
+        t += dt
+        ws.append(c.yaw_rate_rps)
+        ys.append(y)
+    n = len(ws) // 2
+    return float(np.abs(ws[n:]).max()), float(np.abs(ys[n:]).max())
+
+
+def test_steering_heading_filters_the_trunk_sway_and_the_gait_delay():
+    """Steering on the commanded heading blended with the measured one: the yaw commands do not follow the
+    step-by-step sway of the trunk, and with the gait's half-second delay they do not swing up."""
+    w_raw, _ = _swaying_delayed_walk(0.0, 0.0)
+    w_blend, y_blend = _swaying_delayed_walk(1.5, 0.0)
+    assert w_blend < 0.5 * w_raw and y_blend < 0.02
+    w_raw, _ = _swaying_delayed_walk(0.0, 0.45)
+    w_blend, y_blend = _swaying_delayed_walk(1.5, 0.45)
+    assert w_blend < 0.6 * w_raw and y_blend < 0.15
+    # a heading change the navigator did not command (a push turning the walker by 25 deg at 4 s) is still
+    # seen through the measurement and corrected: back on the route by the second half
+    _, y_kick = _swaying_delayed_walk(1.5, 0.3, kick_deg=25.0, t_max=20.0)
+    assert y_kick < 0.1
+
+
+def test_slight_bends_are_walked_at_speed_sharp_ones_slowly():
+    """The curve speed is set per bend of the route: a kink of a few degrees (a fillet shrunk next to an
+    obstacle) does not slow the walker; a right-angle bend tighter than the turning radius does."""
+    lim = WalkerLimits(v_max=1.3, turn_radius_m=1.5, yaw_rate_walk_max=0.6)
+    omap = ObstacleMap([])
+    kink = np.array([[0.0, 0.0], [5.0, -1.0], [10.0, -1.0]])
+    res = plan_route((0, 0), 0.0, (10.0, -1.0), [], omap, 0.45)
+    res.path = np.vstack(
+        [np.linspace(kink[0], kink[1], 35, endpoint=False), np.linspace(kink[1], kink[2], 35)]
+    )
+    nav = Navigator(res, (10.0, -1.0), 0.5, omap, lim)
+    assert nav.v_curve.min() == lim.v_max and nav._curve_speed() == lim.v_max
+    corner = np.array([[0.0, 0.0], [5.0, 0.0], [5.0, 5.0]])
+    res.path = np.vstack(
+        [np.linspace(corner[0], corner[1], 35, endpoint=False), np.linspace(corner[1], corner[2], 35)]
+    )
+    nav = Navigator(res, (5.0, 5.0), 0.5, omap, lim)
+    assert nav.v_curve.min() < 0.5
+    nav.idx = 30
+    assert nav._curve_speed() < 0.9
+
+
 def test_make_navigator_from_a_scenario():
     from walker_addon.core.planner import make_navigator
 

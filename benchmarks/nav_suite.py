@@ -80,6 +80,12 @@ def main() -> None:
             f"{sum(r['collided'] for r in rs):4d} {sum(r['status'] == 'timeout' for r in rs):7d} "
             f"{unre:3d}/{len(rs) - len(feas):<3d} {rr:>14s}"
         )
+    misses = [
+        f"{r['name']} ({r['status']}{', obstacle contact' if r['collided'] else ''})"
+        for r in rows
+        if r["feasible"] and (r["status"] != "reached" or r["collided"])
+    ]
+    print("missed: " + (", ".join(misses) if misses else "none"))
     wall = sum(r["wall_s"] for r in rows)
     sim = sum(r["sim_s"] for r in rows)
     print(

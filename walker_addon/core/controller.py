@@ -68,6 +68,15 @@ HEEL_RISE_MAX = math.radians(27.4)
 DS_LIFT = 0.674
 PUSH_OFF = 0.258  # share of the body weight the trailing toes push with in that double support
 PUSH_OFF_TOE = 0.09  # m ahead of the ankle: where that push acts
+SWING_ANKLE = True
+SWING_ANKLE_U = (
+    0.0,
+    0.2,
+    0.7,
+    0.92,
+)  # swing shares: leave level, square to the shin, begin and end levelling
+SWING_NEUTRAL_RAD = math.radians(2.0)
+SWING_SOLE_GAP = 0.025  # m
 PELVIS_DROP = 0.012  # body heights: the pelvis at mid-stance sits this far below the straight legs' reach
 
 
@@ -645,6 +654,8 @@ class WalkController:
             a = leg_ik_angles(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, sw)
             q[f"hip_{sw}_yaw"], q[f"hip_{sw}_roll"], q[f"hip_{sw}_pitch"] = a[0], a[1], a[2]
             q[f"knee_{sw}"], q[f"ankle_{sw}_pitch"], q[f"ankle_{sw}_roll"] = a[3], a[4], a[5]
+            if SWING_ANKLE and swing_u is not None:
+                q[f"ankle_{sw}_pitch"] = self._swing_ankle(a[4], swing_u, z)
             # stance ankle: centre of pressure where the capture-point law wants it
             f = self.feet[st]
             c, s_ = math.cos(f.yaw), math.sin(f.yaw)
@@ -667,6 +678,33 @@ class WalkController:
             q[jp] = m.joint_q[jp] + (tau + self.ankle_kv * m.joint_qd[jp]) / self.ankle_kp
         self._last_pelvis = (px, py, pz)
         return q
+
+    def _swing_ankle(self, a_level: float, u: float, z_ankle: float) -> float:
+        """Swing ankle angle (qpos, dorsiflexion positive): from the sole kept level at lift-off towards the
+        foot square to the shin through mid-swing, as people carry it, and level again for the landing; never
+        so far that the toes or the heel come within SWING_SOLE_GAP of the ground. ``a_level`` is the angle
+        that keeps the sole level."""
+        if u <= SWING_ANKLE_U[0] or u >= SWING_ANKLE_U[3]:
+            return a_level
+        if u < SWING_ANKLE_U[1]:
+            k = min_jerk((u - SWING_ANKLE_U[0]) / (SWING_ANKLE_U[1] - SWING_ANKLE_U[0]))
+        elif u <= SWING_ANKLE_U[2]:
+            k = 1.0
+        else:
+            k = 1.0 - min_jerk((u - SWING_ANKLE_U[2]) / (SWING_ANKLE_U[3] - SWING_ANKLE_U[2]))
+        want = a_level + (SWING_NEUTRAL_RAD - a_level) * k
+        th = a_level - want  # the foot's pitch in the world, toes down positive
+        h = self.b.ankle_height
+        toe = self.b.foot_length - self.b.heel_behind_ankle
+        heel = self.b.heel_behind_ankle
+        room = z_ankle - SWING_SOLE_GAP
+        # the lowest point of the sole (toe edge when toes down, heel edge when toes up) stays above the gap
+        for _ in range(2):
+            if th > 0.0 and h * math.cos(th) + toe * math.sin(th) > room:
+                th = max(0.0, math.asin(max(-1.0, min(1.0, (room - h * math.cos(th)) / toe))))
+            elif th < 0.0 and h * math.cos(th) - heel * math.sin(th) > room:
+                th = min(0.0, -math.asin(max(-1.0, min(1.0, (room - h * math.cos(th)) / heel))))
+        return a_level - th
 
     def _pose(self, px: float, py: float, pz: float, R: Mat3, poses) -> dict[str, float]:
         """Joint angles: legs by the analytic IK of the feet relative to the pelvis; arms by forward kinematics,

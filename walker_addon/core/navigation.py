@@ -103,10 +103,10 @@ class PlannedNavigator:
         return NavCommand(c.speed_mps, c.yaw_rate_rps, c.mode, c.done)
 
 
-PLAN_MARGIN_M = 0.2
+PLAN_MARGIN_M = 0.2  # clearance kept beyond the walker's half-width (swinging arms, sway, tracking)
 # what the gait follows comfortably: turns of at least this radius while walking, and this fast at most
 TURN_RADIUS_M = 1.5
-YAW_RATE_WALK_MAX = 0.6  # clearance kept beyond the walker's half-width (swinging arms, sway, tracking)
+YAW_RATE_WALK_MAX = 0.6
 
 
 def make_navigator(scenario: Scenario, body: Body):

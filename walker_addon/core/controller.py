@@ -77,6 +77,14 @@ SWING_ANKLE_U = (
 )  # swing shares: leave level, square to the shin, begin and end levelling
 SWING_NEUTRAL_RAD = math.radians(2.0)
 SWING_SOLE_GAP = 0.025  # m
+SPEED_ADAPT = 0.2  # share of a step's relative speed shortfall added to the gait's speed scale
+SPEED_SCALE_MAX = 1.6
+SCALE_RATE = 0.3  # 1/s: how fast the scale in use may change
+ADAPT_YAW_MAX = 0.1  # rad/s: walking straighter than this counts as straight
+# the adapted plan never asks for more than the gait handles steadily (measured): this many sqrt(g * leg
+# length), and this many m/s
+PLAN_SPEED_CAP_FR = 0.5
+PLAN_SPEED_CAP_MPS = 1.42
 PELVIS_DROP = 0.012  # body heights: the pelvis at mid-stance sits this far below the straight legs' reach
 
 
@@ -198,6 +206,9 @@ class WalkController:
         self.stopping = False
         self.cmd = Command()
         self._kin = None
+        self.speed_scale = 1.0
+        self.scale_now = 1.0  # the scale in use: follows speed_scale on straight walks, 1 in turns
+        self._td_com: tuple[float, float, float] | None = None
         self._xi_cache = None
 
     # ------------------------------------------------------------------------------------------------
@@ -331,7 +342,12 @@ class WalkController:
             self.heading_des = wrap(self.heading_des + cmd.yaw_rate_rps * dt)
         if abs(cmd.yaw_rate_rps) > 0.02 or tel.phase != "walk":
             self.line_anchor = (m.com[0], m.com[1])
-        plan = step_plan(self.speed, self.L, self.length_scale)
+        # the learnt speed scale applies to straight walking only (turns are walked as planned), fading in and
+        # out smoothly
+        straight = abs(cmd.yaw_rate_rps) < ADAPT_YAW_MAX and tel.phase == "walk"
+        k_want = self.speed_scale if straight else 1.0
+        self.scale_now += max(-SCALE_RATE * dt, min(SCALE_RATE * dt, k_want - self.scale_now))
+        plan = step_plan(self.speed * self.scale_now, self.L, self.length_scale)
         if self.com_offset is None:
             self.com_offset = (m.com[0] - m.pelvis_pos[0], m.com[1] - m.pelvis_pos[1])
         else:
@@ -551,6 +567,7 @@ class WalkController:
         tel.step_index += 1
         self.steps_taken += 1
         tel.plan = plan
+        self._adapt_speed(m)
         body_speed = math.hypot(m.com_vel[0], m.com_vel[1])
         if self.stopping and body_speed < STAND_SPEED_MPS:
             # the closing step is down and the body has come to rest over the feet: stand
@@ -568,6 +585,21 @@ class WalkController:
         self._nominal_next = (self.plan_steps[0].x, self.plan_steps[0].y)
         f0 = self.plan_steps[0]
         self.swing_target = Foot(f0.x, f0.y, f0.yaw, f0.roll)
+
+    def _adapt_speed(self, m: Measured) -> None:
+        prev, self._td_com = self._td_com, (m.com[0], m.com[1], m.t)
+        if SPEED_ADAPT <= 0.0 or prev is None or self.stopping or self.cmd.stop:
+            return
+        dt = m.t - prev[2]
+        want = self.speed
+        if dt <= 0.2 or want < 0.3 or abs(self.cmd.speed_mps - want) > 0.05:
+            return
+        if abs(self.cmd.yaw_rate_rps) >= ADAPT_YAW_MAX:
+            return
+        v = math.hypot(m.com[0] - prev[0], m.com[1] - prev[1]) / dt
+        err = (want - v) / want
+        cap = max(1.0, min(PLAN_SPEED_CAP_FR * math.sqrt(G * self.L), PLAN_SPEED_CAP_MPS) / want)
+        self.speed_scale = max(1.0, min(SPEED_SCALE_MAX, cap, self.speed_scale + SPEED_ADAPT * err))
 
     # ------------------------------------------------------------------------------------------------
     def _joint_targets(self, m: Measured, plan: StepPlan) -> dict[str, float]:

@@ -182,50 +182,213 @@ def summarize(sim, res) -> dict[str, Any]:
     return summary
 
 
-def _min_clearance(sim, res) -> float | None:
-    """Closest approach of any body geom to any obstacle geom over the recorded frames (metres)."""
+# --- clearance: exact distances between the walker's geoms and the obstacles -------------------------------
+#
+# mujoco.mj_geomDistance is not trustworthy on its own here: with MuJoCo 3.3.7 its native GJK (the path it
+# takes for box-box and the cylinder pairs without a primitive collider) sometimes answers exactly 0.0, with
+# meaningless points, for geoms decimetres apart, whatever distmax is (a sole box 0.1 m from a kerb, the
+# walker standing square to it, is one such case; cf. google-deepmind/mujoco#3383, the same for convex
+# meshes since 3.3.5); and the legacy path (nativeccd disabled) runs the pair's contact function with
+# margin = distmax, which for box-box is far off at large margins. So every answer is checked against a
+# certificate (its two points lie on the two geoms, and the geoms' support planes along the segment between
+# them are as far apart as the answer says), and one that fails is replaced by a GJK of our own on the
+# geoms' support functions. (On that path MuJoCo also leaves the points in its own type order: box-cylinder
+# gives them cylinder first.)
+
+_SPHERE, _CAPSULE, _CYLINDER, _BOX = 2, 3, 5, 6  # mujoco.mjtGeom (mujoco is imported lazily here)
+_CONVEX = (_SPHERE, _CAPSULE, _CYLINDER, _BOX)  # the types whose support function and distance we know
+_CERT_TOL = 1e-4  # m: how far MuJoCo's answer may sit above the certified lower bound (and off the geoms)
+_GJK_TOL = 1e-7  # m: our GJK stops when its upper and lower bounds are this close
+_GJK_ITERS = 100
+_DISTMAX = 1e3  # m: the answer is always a witnessed distance, never the cutoff
+
+
+def _point_dist(gtype: int, size: np.ndarray, pos: np.ndarray, mat: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Distance (m, 0 inside) from points ``p`` (..., 3) to a geom of a known convex type, or a lower bound
+    (distance to its bounding sphere of radius ``size``) for any other type."""
+    if gtype not in _CONVEX:
+        return np.maximum(np.linalg.norm(p - pos, axis=-1) - size, 0.0)
+    q = (p - pos) @ mat.reshape(3, 3)  # geom frame
+    if gtype == _BOX:
+        return np.linalg.norm(np.maximum(np.abs(q) - size, 0.0), axis=-1)
+    if gtype == _SPHERE:
+        return np.maximum(np.linalg.norm(q, axis=-1) - size[0], 0.0)
+    if gtype == _CAPSULE:
+        z = np.clip(q[..., 2], -size[1], size[1])
+        return np.maximum(np.sqrt(q[..., 0] ** 2 + q[..., 1] ** 2 + (q[..., 2] - z) ** 2) - size[0], 0.0)
+    radial = np.maximum(np.hypot(q[..., 0], q[..., 1]) - size[0], 0.0)  # cylinder
+    return np.hypot(radial, np.maximum(np.abs(q[..., 2]) - size[1], 0.0))
+
+
+def _support(gtype: int, size: np.ndarray, pos: np.ndarray, mat: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The point of a convex geom farthest along direction ``v`` (world)."""
+    r = mat.reshape(3, 3)
+    u = v @ r  # direction in the geom frame
+    if gtype == _BOX:
+        s = np.where(u >= 0.0, size, -size)
+    elif gtype == _SPHERE:
+        n = np.linalg.norm(u)
+        s = u * (size[0] / n) if n > 0.0 else np.zeros(3)
+    elif gtype == _CAPSULE:
+        n = np.linalg.norm(u)
+        s = u * (size[0] / n) if n > 0.0 else np.zeros(3)
+        s[2] += size[1] if u[2] >= 0 else -size[1]
+    else:  # cylinder
+        n = math.hypot(u[0], u[1])
+        s = np.array([u[0] * size[0] / n, u[1] * size[0] / n, 0.0]) if n > 0.0 else np.zeros(3)
+        s[2] = size[1] if u[2] >= 0 else -size[1]
+    return pos + r @ s
+
+
+def _closest_on_simplex(w: list[np.ndarray]) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The point of the convex hull of 1-4 points nearest the origin, and the points of the face it lies on
+    (brute force over the faces: each face's affine projection of the origin, kept if inside the face)."""
+    n = len(w)
+    best, best_face = w[0], [w[0]]
+    best_n2 = float(w[0] @ w[0])
+    for mask in range(1, 1 << n):
+        face = [w[i] for i in range(n) if mask >> i & 1]
+        if len(face) == 1:
+            x = face[0]
+            lam = np.ones(1)
+        else:
+            p0 = face[0]
+            e = np.array([f - p0 for f in face[1:]])  # (k-1, 3)
+            g = e @ e.T
+            if abs(np.linalg.det(g)) < 1e-20 * max(1.0, float(np.trace(g))) ** len(e):
+                continue  # degenerate face: its points are covered by its sub-faces
+            mu = np.linalg.solve(g, -(e @ p0))
+            lam = np.concatenate(([1.0 - mu.sum()], mu))
+            if lam.min() < -1e-12:
+                continue
+            x = p0 + mu @ e
+        n2 = float(x @ x)
+        if n2 < best_n2:
+            best, best_n2 = x, n2
+            best_face = [f for f, lm in zip(face, lam, strict=True) if lm > 1e-12] or face[:1]
+    return best, best_face
+
+
+def _gjk_distance(sa, sb, x0: np.ndarray) -> float:
+    """Distance between two convex sets given by their support functions ``sa``, ``sb`` (0 if they overlap):
+    GJK on the Minkowski difference, from the direction ``x0``."""
+    v = sa(x0) - sb(-x0)
+    simplex = [v]
+    for _ in range(_GJK_ITERS):
+        vn = float(np.linalg.norm(v))
+        if vn < 1e-12:
+            return 0.0
+        w = sa(-v) - sb(v)
+        if vn - float(v @ w) / vn <= _GJK_TOL:  # the upper bound |v| within tolerance of the lower bound
+            return vn
+        if any(float(np.sum((w - s) ** 2)) < 1e-24 for s in simplex):
+            return vn  # no progress
+        v, simplex = _closest_on_simplex(simplex + [w])
+        if len(simplex) == 4:
+            return 0.0  # the origin is inside the tetrahedron
+    return float(np.linalg.norm(v))
+
+
+def _geom_distance(m, d, g1: int, g2: int) -> float:
+    """Signed distance (m) between two geoms: MuJoCo's if certified, else our GJK's (0 when they overlap;
+    MuJoCo's penetration depth, if it gives one, when our GJK confirms the overlap)."""
     import mujoco
 
-    m = sim.model
-    if sim.obstacle_gids.size == 0:
+    fromto = np.zeros(6)
+    dist = float(mujoco.mj_geomDistance(m, d, g1, g2, _DISTMAX, fromto))
+    t1, t2 = int(m.geom_type[g1]), int(m.geom_type[g2])
+    if t1 not in _CONVEX or t2 not in _CONVEX:
+        return dist  # no certificate for other shapes
+    a = (t1, m.geom_size[g1], d.geom_xpos[g1], d.geom_xmat[g1])
+    b = (t2, m.geom_size[g2], d.geom_xpos[g2], d.geom_xmat[g2])
+    p1, p2 = fromto[:3], fromto[3:]
+    if float(_point_dist(*a, p1)) > float(_point_dist(*a, p2)):
+        p1, p2 = p2, p1  # MuJoCo puts the pair in its type order, and its GJK path leaves the points so
+    seg = p2 - p1
+    length = float(np.linalg.norm(seg))
+    if dist > _CERT_TOL and abs(length - dist) < _CERT_TOL:
+        n = seg / length
+        gap = float(n @ _support(*b, -n) - n @ _support(*a, n))  # separation of the support planes along n
+        if (
+            gap >= dist - _CERT_TOL
+            and float(_point_dist(*a, p1)) < _CERT_TOL
+            and float(_point_dist(*b, p2)) < _CERT_TOL
+        ):
+            return dist
+    x0 = d.geom_xpos[g1] - d.geom_xpos[g2]
+    if not np.any(x0):
+        x0 = np.array([1.0, 0.0, 0.0])
+    own = _gjk_distance(lambda v: _support(*a, v), lambda v: _support(*b, v), x0)
+    return min(dist, 0.0) if own == 0.0 else own
+
+
+def _min_clearance(sim, res) -> float | None:
+    """Closest approach (m) of any body geom of the walker to any obstacle geom over the recorded frames."""
+    return min_clearance(sim.model, getattr(sim, "kin_model", sim.model), sim.obstacle_gids, res.qpos)
+
+
+def min_clearance(model, kin_model, obstacle_gids, qpos: np.ndarray, max_frames: int = 600) -> float | None:
+    """Closest approach (m) of any body geom of the walker to any obstacle geom over the frames ``qpos``
+    (of ``kin_model``, the walker alone, whose geoms are ``model``'s body geoms in the same order; at most
+    about ``max_frames`` of them, evenly spaced); negative if a geom went into an obstacle, None without
+    obstacles.
+
+    Exact, and cheap: branch and bound on lower bounds. Per frame, the walker lies in a ball around its
+    geoms' centroid, and each of its geoms in its bounding sphere; the distance from a ball's centre to an
+    obstacle's shape, less the ball's radius, bounds the distance from below (and, for all obstacles at
+    once, the distance from an obstacle's bounding sphere to the box around the balls' centres, less the
+    largest radius). Obstacles, then frames and geoms, are taken in order of their bound, and a
+    geom-obstacle distance is computed only where the bound is below the closest approach found so far."""
+    import mujoco
+
+    m = model
+    ob = np.asarray(obstacle_gids, dtype=np.int64)
+    if ob.size == 0 or len(qpos) == 0:
         return None
     d = mujoco.MjData(m)
     mujoco.mj_kinematics(m, d)  # the obstacles' (static) geom poses
     body_g = np.nonzero(m.geom_bodyid > 0)[0]
     # the walker's geom poses per frame from the walker-only model (the same geoms, in the same order)
-    km = getattr(sim, "kin_model", m)
+    km = kin_model
     kd = mujoco.MjData(km)
     kin_g = np.nonzero(km.geom_bodyid > 0)[0]
-    best = math.inf
-    fromto = np.zeros(6)
-    # coarse filter per frame: obstacles whose bounding radius is near the COM (first the ones that can
-    # pass it for any frame: within reach of the box around the whole COM path)
-    ob = sim.obstacle_gids
-    ob_xy = m.geom_pos[ob, :2]
-    ob_r = m.geom_rbound[ob]
-    stride = max(1, len(res.qpos) // 600)
-    frames = range(0, len(res.qpos), stride)
-    c_all = res.com[list(frames), :2]
-    lo, hi = c_all.min(axis=0), c_all.max(axis=0)
-    gap_box = np.hypot(*(np.maximum(np.maximum(lo - ob_xy, ob_xy - hi), 0.0)).T) - ob_r
-    cand = np.nonzero(gap_box < 1.5 + 1e-9)[0]
-    ob_c, ob_xy_c, ob_r_c = ob[cand], ob_xy[cand], ob_r[cand]
-    for i in frames:
-        c = res.com[i, :2]
-        near = ob_c[np.hypot(*(ob_xy_c - c).T) - ob_r_c < 1.5]
-        if near.size == 0:
-            continue
-        kd.qpos[:] = res.qpos[i]
+    stride = max(1, len(qpos) // max_frames)
+    frames = np.arange(0, len(qpos), stride)
+    xpos = np.empty((len(frames), len(kin_g), 3))
+    xmat = np.empty((len(frames), len(kin_g), 9))
+    for k, i in enumerate(frames):
+        kd.qpos[:] = qpos[i]
         mujoco.mj_kinematics(km, kd)
-        d.geom_xpos[body_g] = kd.geom_xpos[kin_g]
-        d.geom_xmat[body_g] = kd.geom_xmat[kin_g]
-        for og in near:
-            for bg in body_g:
-                dist = mujoco.mj_geomDistance(m, d, int(bg), int(og), 2.0, fromto)
-                best = min(best, dist)
-    if math.isfinite(best):
-        return float(best)
-    # never within the 1.5 m window: the closest approach of the centre of mass to an obstacle's bounding
-    # circle, a lower bound on the true clearance
-    gaps = [np.min(np.hypot(*(res.com[:, :2] - xy).T)) - r for xy, r in zip(ob_xy, ob_r, strict=True)]
-    return float(min(gaps))
+        xpos[k] = kd.geom_xpos[kin_g]
+        xmat[k] = kd.geom_xmat[kin_g]
+    rb = km.geom_rbound[kin_g]
+    centre = xpos.mean(axis=1)  # (F, 3)
+    radius = np.max(np.linalg.norm(xpos - centre[:, None], axis=2) + rb, axis=1)  # (F,)
+
+    def shape(g: int):
+        t = int(m.geom_type[g])
+        size = m.geom_size[g] if t in _CONVEX else m.geom_rbound[g]
+        return t, size, d.geom_xpos[g], d.geom_xmat[g]
+
+    # a first bound per obstacle, for all at once: its bounding sphere against the box around the balls'
+    # centres over the frames; then per frame, the walker's ball against its shape; then per geom
+    lo, hi = centre.min(axis=0), centre.max(axis=0)
+    ob_pos = d.geom_xpos[ob]
+    coarse = np.linalg.norm(np.maximum(np.maximum(lo - ob_pos, ob_pos - hi), 0.0), axis=1)
+    coarse -= m.geom_rbound[ob] + radius.max()
+    best = math.inf
+    for j in np.argsort(coarse, kind="stable"):
+        if coarse[j] >= max(best, 0.0):  # (every overlap is looked at: the deepest counts)
+            break
+        og = int(ob[j])
+        fs = np.nonzero(_point_dist(*shape(og), centre) - radius < max(best, 0.0))[0]
+        lb = _point_dist(*shape(og), xpos[fs]) - rb  # (F', G): each geom's bounding sphere
+        for flat in np.argsort(lb, axis=None, kind="stable"):
+            if lb.flat[flat] >= max(best, 0.0):
+                break
+            k, gi = divmod(int(flat), lb.shape[1])
+            bg = int(body_g[gi])
+            d.geom_xpos[bg] = xpos[fs[k], gi]
+            d.geom_xmat[bg] = xmat[fs[k], gi]
+            best = min(best, _geom_distance(m, d, bg, og))
+    return float(best)

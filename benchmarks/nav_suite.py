@@ -1,6 +1,9 @@
 """The navigation scenario suite through the full physics simulation (issue: navigation).
 
-    uv run python -m benchmarks.nav_suite [--seed 0] [--jobs 2] [--only CATEGORY]
+    uv run python -m benchmarks.nav_suite [--seed 0] [--seeds N] [--jobs 2] [--only CATEGORY]
+
+``--seeds N`` runs the suites of seeds 0..N-1 (other random fields and goals, other start perturbations)
+and prints the totals over all of them.
 
 For each category of :func:`walker_addon.core.planner.suite.make_suite` (goals at bearings 0-180 deg both
 sides, one obstacle on the line, walls, obstacles near start or goal, random fields, U-traps, unreachable
@@ -56,8 +59,14 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", default=None)
+    ap.add_argument("--seeds", type=int, default=None, help="run the suites of seeds 0..N-1 together")
     args = ap.parse_args()
-    suite = [e for e in make_suite(args.seed) if args.only is None or e["category"] == args.only]
+    seeds = list(range(args.seeds)) if args.seeds else [args.seed]
+    suite = []
+    for sd in seeds:
+        for e in make_suite(sd):
+            if args.only is None or e["category"] == args.only:
+                suite.append({**e, "name": e["name"] if len(seeds) == 1 else f"{e['name']}@{sd}"})
     with mp.Pool(args.jobs) as pool:
         rows = pool.map(run_entry, suite)
     by = defaultdict(list)

@@ -46,7 +46,7 @@ SWING_FORWARD_END = 0.934  # share of the swing by which the foot has come forwa
 EARLY_CONTACT_U = 0.902  # a swing foot that touches down after this share of the swing ends the step
 STEP_MARGIN = 0.096  # m: footsteps land this much short of where the pendulum says
 STEP_GAIN_FWD = 0.758  # share of the predicted capture-point error taken up by the next step
-STEP_GAIN_LAT = 0.947
+STEP_GAIN_LAT = 0.9
 PATH_GAIN = 0.3  # share of the sideways drift off the walking line corrected per step
 K_SPEED = 0.141  # s: footstep shortening per m/s of missing speed
 SPEED_BRAKE = 0.0  # share of the speed feedback used to slow down (1 = as to speed up)

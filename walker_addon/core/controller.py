@@ -68,6 +68,7 @@ HEEL_RISE_MAX = math.radians(27.4)
 DS_LIFT = 0.674
 PUSH_OFF = 0.258  # share of the body weight the trailing toes push with in that double support
 PUSH_OFF_TOE = 0.09  # m ahead of the ankle: where that push acts
+ARM_GAIN = 0.8  # shoulder swing per hip swing
 SWING_ANKLE = True
 SWING_ANKLE_U = (
     0.0,
@@ -754,7 +755,7 @@ class WalkController:
         amp = self.arm_scale
         for s, o in (("l", "r"), ("r", "l")):
             swing = 0.5 * (q[f"hip_{o}_pitch"] - q[f"hip_{s}_pitch"])
-            q[f"shoulder_{s}_pitch"] = amp * 0.8 * swing
+            q[f"shoulder_{s}_pitch"] = amp * ARM_GAIN * swing
             q[f"shoulder_{s}_roll"] = math.radians(5.0)
             q[f"shoulder_{s}_yaw"] = 0.0
             q[f"elbow_{s}"] = math.radians(15.0) + max(0.0, amp * 0.6 * swing)

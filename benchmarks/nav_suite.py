@@ -95,6 +95,12 @@ def main() -> None:
         if r["feasible"] and (r["status"] != "reached" or r["collided"])
     ]
     print("missed: " + (", ".join(misses) if misses else "none"))
+    if len(seeds) > 1:
+        per = []
+        for sd in seeds:
+            rs = [r for r in rows if r["name"].endswith(f"@{sd}") and r["feasible"]]
+            per.append(f"{sd}: {sum(r['status'] == 'reached' and not r['collided'] for r in rs)}/{len(rs)}")
+        print("per seed: " + ", ".join(per))
     wall = sum(r["wall_s"] for r in rows)
     sim = sum(r["sim_s"] for r in rows)
     print(

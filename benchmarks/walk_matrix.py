@@ -1,0 +1,88 @@
+"""Straight walks over speeds and body sizes: speed tracking, heading, gait figures and joint-curve shapes.
+
+    uv run python -m benchmarks.walk_matrix [--seconds 60] [--seeds 0 3] [--jobs 2]
+
+For each of 0.6 / 1.0 / 1.4 m/s x 1.5 / 1.75 / 1.9 m (mass 70 kg x (height / 1.75 m)^2) and each seed it
+walks straight ahead and prints: outcome, mean speed after 3 s over the commanded speed, heading deviation of
+the walked line, stance and double-support %, flight % (no foot down), cadence, step length and the correlation
+of the knee, hip and ankle curves with the normative ones (Schwartz 2008). The last line gives the falls, the
+worst speed ratio and the medians.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import statistics
+
+from walker_addon.core.scenario import parse_scenario
+from walker_addon.core.simulation import Simulation
+
+SPEEDS = (0.6, 1.0, 1.4)
+HEIGHTS = (1.5, 1.75, 1.9)
+GAIT_KEYS = (
+    "stance_pct",
+    "double_support_pct",
+    "flight_pct",
+    "cadence_spm",
+    "step_length_m",
+    "knee_r",
+    "hip_r",
+    "ankle_r",
+)
+
+
+def run_case(case: tuple[float, float, float, int]) -> dict:
+    speed, height, seconds, seed = case
+    scenario = parse_scenario(
+        {
+            "version": 1,
+            "seed": seed,
+            "walker": {"speed_mps": speed, "height_m": height, "mass_kg": 70.0 * (height / 1.75) ** 2},
+            "max_time_s": seconds,
+        }
+    )
+    s = Simulation(scenario).run().summary
+    g = s["gait"]
+    return {
+        "speed": speed,
+        "height": height,
+        "seed": seed,
+        "status": s["status"],
+        "ratio": (s["mean_speed_mps"] or 0.0) / speed,
+        "heading": s["heading_deviation_deg"] or 0.0,
+        **{k: g.get(k) or 0.0 for k in GAIT_KEYS},
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seconds", type=float, default=60.0)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0])
+    ap.add_argument("--jobs", type=int, default=2)
+    args = ap.parse_args()
+    cases = [(v, h, args.seconds, sd) for sd in args.seeds for v in SPEEDS for h in HEIGHTS]
+    with mp.Pool(args.jobs) as pool:
+        rows = pool.map(run_case, cases)
+    print("speed height seed status   v/v_cmd head_deg stance ds flight cadence step  knee_r hip_r ankle_r")
+    for r in rows:
+        print(
+            f"{r['speed']:5.1f} {r['height']:6.2f} {r['seed']:4d} {r['status']:8s} {r['ratio']:7.2f} "
+            f"{r['heading']:8.2f} {r['stance_pct']:6.1f} {r['double_support_pct']:4.1f} {r['flight_pct']:6.1f} "
+            f"{r['cadence_spm']:7.1f} {r['step_length_m']:5.2f} {r['knee_r']:7.2f} {r['hip_r']:5.2f} "
+            f"{r['ankle_r']:7.2f}"
+        )
+    falls = sum(r["status"] == "fell" for r in rows)
+    within = sum(abs(r["ratio"] - 1.0) <= 0.1 for r in rows)
+    med = {
+        k: statistics.median(r[k] for r in rows) for k in ("knee_r", "hip_r", "ankle_r", "double_support_pct")
+    }
+    print(
+        f"falls {falls}/{len(rows)}; speed within 10 %: {within}/{len(rows)}; worst v/v_cmd "
+        f"{min(r['ratio'] for r in rows):.2f}; median knee r {med['knee_r']:.2f}, hip r {med['hip_r']:.2f}, "
+        f"ankle r {med['ankle_r']:.2f}, double support {med['double_support_pct']:.1f} %"
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -95,6 +95,11 @@ def main() -> None:
         if r["feasible"] and (r["status"] != "reached" or r["collided"])
     ]
     print("missed: " + (", ".join(misses) if misses else "none"))
+    long = sorted(
+        (r for r in rows if r["ratio"] is not None and r["ratio"] > 1.15 and not r["collided"]),
+        key=lambda r: -r["ratio"],
+    )
+    print("walked > 1.15 x shortest: " + (", ".join(f"{r['name']} {r['ratio']:.2f}" for r in long) or "none"))
     if len(seeds) > 1:
         per = []
         for sd in seeds:

@@ -58,9 +58,9 @@ def test_walks_60s_at_1mps_without_falling():
     res = _walk(1.0)
     assert res.summary["status"] != "fell", res.summary["message"]
     yaw = _torso_yaw_deg(res)[int(np.searchsorted(res.frame_time, 3.0)) :]
-    # the trunk twists with each stride (today up to ~16 deg at brisk plan speeds, twice a person's; see the
-    # walking issue's notes), never further
-    assert np.abs(yaw).max() < 18.0
+    # the trunk twists with each stride (today up to ~11-13 deg at brisk plan speeds, more than a person's;
+    # see the walking issue's notes), never further
+    assert np.abs(yaw).max() < 14.0
 
 
 def test_walk_is_human_in_its_timing_and_joint_curves():

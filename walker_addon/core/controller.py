@@ -68,7 +68,7 @@ HEEL_RISE_MAX = math.radians(27.4)
 DS_LIFT = 0.674
 PUSH_OFF = 0.258  # share of the body weight the trailing toes push with in that double support
 PUSH_OFF_TOE = 0.09  # m ahead of the ankle: where that push acts
-ARM_GAIN = 0.8  # shoulder swing per hip swing
+ARM_GAIN = 1.2  # shoulder swing per hip swing (counters the legs' twist of the trunk)
 SWING_ANKLE = True
 SWING_ANKLE_U = (
     0.0,

@@ -26,6 +26,7 @@ from .scenario import Scenario
 STILL_SPEED_MPS = 0.05  # standing still: the centre of mass slower than this
 STILL_FOR_S = 0.5  # for this long
 CONTROL_DECIMATION = 6  # physics steps per control tick (2 ms steps -> 83 Hz control)
+NAV_DECIMATION = 2  # control ticks per navigator command
 SEED_ARM_RAD = math.radians(3.0)  # seeds other than 0: arm joints start up to this far off their pose
 SEED_DRIFT_MPS = 0.03  # and the body with this much horizontal velocity (standard deviation)
 FALL_HEIGHT_FRACTION = 0.55  # torso below this share of its standing height = fallen
@@ -167,6 +168,8 @@ class Simulation:
         }
         # start in the controller's own standing pose (knees as it holds them), soles on the floor
         self.step = 0
+        self._ticks = 0
+        self._nav_cmd = None
         self._last_com = d.subtree_com[self.torso_id].copy()
         self._com_vel = np.zeros(3)
         self.controller.attach_model(self.kin_model)
@@ -323,7 +326,13 @@ class Simulation:
         k = min(CONTROL_DECIMATION, self.max_steps - self.step)
         meas = self._measure()
         heading = math.atan2(meas.pelvis_rot[1][0], meas.pelvis_rot[0][0])
-        nav = self.navigator.command(meas.t, meas.com[0], meas.com[1], heading, self.controller.speed)
+        if self._nav_cmd is None or self._ticks % NAV_DECIMATION == 0:
+            # the route is re-read at half the control rate (~40 Hz: far quicker than the gait can follow)
+            self._nav_cmd = self.navigator.command(
+                meas.t, meas.com[0], meas.com[1], heading, self.controller.speed
+            )
+        self._ticks += 1
+        nav = self._nav_cmd
         if nav.done and self.reach_time is None:
             self.reach_time = meas.t
         cmd = Command(

@@ -344,6 +344,11 @@ def walker_params_of(arm_obj: bpy.types.Object) -> tuple[float, float, str] | No
         return None
 
 
+def same_body(built: tuple[float, float, str], height_m: float, mass_kg: float, sex: str) -> bool:
+    """Whether an armature built for ``built`` (see :func:`walker_params_of`) has this height, mass and sex."""
+    return abs(built[0] - height_m) <= 1e-6 and abs(built[1] - mass_kg) <= 1e-6 and built[2] == sex
+
+
 def heading_deg_of(obj: bpy.types.Object) -> float:
     """CONTRACT heading (CCW from +x) of an object whose front is its -Y axis."""
     m = obj.matrix_world

@@ -101,8 +101,7 @@ def _params_match(arm: bpy.types.Object, settings) -> bool:
     built = character_objects.walker_params_of(arm)
     if built is None:
         return False
-    h, m, s = built
-    return abs(h - settings.height_m) < 1e-6 and abs(m - settings.mass_kg) < 1e-6 and s == settings.sex
+    return character_objects.same_body(built, settings.height_m, settings.mass_kg, settings.sex)
 
 
 class WALKER_OT_build_character(bpy.types.Operator):
@@ -332,10 +331,11 @@ class WALKER_OT_bake(bpy.types.Operator):
         if (
             built is not None
             and walker
-            and (
-                abs(built[0] - walker.get("height_m", built[0])) > 1e-6
-                or abs(built[1] - walker.get("mass_kg", built[1])) > 1e-6
-                or built[2] != walker.get("sex", built[2])
+            and not character_objects.same_body(
+                built,
+                walker.get("height_m", built[0]),
+                walker.get("mass_kg", built[1]),
+                walker.get("sex", built[2]),
             )
         ):
             self.report(

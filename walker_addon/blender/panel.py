@@ -42,9 +42,7 @@ class WALKER_PT_character(_WalkerPanel, bpy.types.Panel):
         built = character_objects.walker_params_of(arm) if arm is not None else None
         label = "Rebuild Character" if arm is not None else "Build Character"
         layout.operator("walker.build_character", text=label, icon="OUTLINER_OB_ARMATURE")
-        if built is not None and (
-            abs(built[0] - s.height_m) > 1e-6 or abs(built[1] - s.mass_kg) > 1e-6 or built[2] != s.sex
-        ):
+        if built is not None and not character_objects.same_body(built, s.height_m, s.mass_kg, s.sex):
             layout.label(text="Body settings changed: rebuild", icon="ERROR")
 
 

@@ -49,7 +49,6 @@ STEP_GAIN_FWD = 0.758  # share of the predicted capture-point error taken up by 
 STEP_GAIN_LAT = 0.9
 PATH_GAIN = 0.3  # share of the sideways drift off the walking line corrected per step
 K_SPEED = 0.141  # s: footstep shortening per m/s of missing speed
-SPEED_BRAKE = 0.0  # share of the speed feedback used to slow down (1 = as to speed up)
 ACCEL = 0.290  # m/s^2: the gait's speed set point changes at most this fast
 ADJUST_STOP_S = 0.08  # s before touch-down after which the swing target stays put
 SPEED_LEAD = 1.333  # m/s: how far the gait's speed set point may lead the body's
@@ -58,7 +57,6 @@ DECEL = 0.8  # m/s^2: and slows down at most this fast (people stop within two s
 STAND_SPEED_MPS = 0.2  # the walker stands (stops stepping) once its centre of mass is this slow
 STAND_SETTLE_RATE = 2.0  # 1/s
 RECOVERY_MARGIN_M = 0.02  # a standing capture point this far outside the feet starts a step
-DIP_FROM_FEET = True
 DIP_SCALE = 0.614  # share of the reach-limited pelvis dip taken in double support
 HEEL_RISE_S = 0.18  # the trailing heel lifts this long before toe-off
 HEEL_RISE_MAX = math.radians(27.4)
@@ -69,13 +67,8 @@ DS_LIFT = 0.674
 PUSH_OFF = 0.258  # share of the body weight the trailing toes push with in that double support
 PUSH_OFF_TOE = 0.09  # m ahead of the ankle: where that push acts
 ARM_GAIN = 1.2  # shoulder swing per hip swing (counters the legs' twist of the trunk)
-SWING_ANKLE = True
-SWING_ANKLE_U = (
-    0.0,
-    0.2,
-    0.7,
-    0.92,
-)  # swing shares: leave level, square to the shin, begin and end levelling
+# swing shares at which the ankle leaves level, is square to the shin, begins and ends levelling again
+SWING_ANKLE_U = (0.0, 0.2, 0.7, 0.92)
 SWING_NEUTRAL_RAD = math.radians(2.0)
 SWING_SOLE_GAP = 0.025  # m
 SPEED_ADAPT = 0.2  # share of a step's relative speed shortfall added to the gait's speed scale
@@ -183,17 +176,13 @@ class WalkController:
         self.steps_taken = 0
         self.stopped_at: float | None = None
         self.heading_des = start_heading  # where the walk should point: the commanded turning, integrated
-        self.line_anchor = (
-            0.5 * (ankle_xy["l"][0] + ankle_xy["r"][0]),
-            0.5 * (ankle_xy["l"][1] + ankle_xy["r"][1]),
-        )  # a point of the line being walked along heading_des
-        self.feet = {s: Foot(ankle_xy[s][0], ankle_xy[s][1], start_heading, 0.0) for s in "lr"}
         mx = 0.5 * (ankle_xy["l"][0] + ankle_xy["r"][0])
         my = 0.5 * (ankle_xy["l"][1] + ankle_xy["r"][1])
+        self.line_anchor = (mx, my)  # a point of the line being walked along heading_des
+        self.feet = {s: Foot(ankle_xy[s][0], ankle_xy[s][1], start_heading, 0.0) for s in "lr"}
         c0 = self._feet_centre()
         self.x_r = [c0[0], c0[1]]  # reference centre of mass (horizontal)
         self.xi_r = [c0[0], c0[1]]  # reference capture point
-        self.path = [mx, my, start_heading]  # the unicycle path the footsteps straddle
         self.com_offset: tuple[float, float] | None = None  # measured COM - pelvis, filtered
         self.lift: dict[str, tuple[float, float, float, float, float]] = {}  # x, y, z, yaw, pitch at lift-off
         self.swing_target: Foot | None = None
@@ -528,14 +517,10 @@ class WalkController:
             el *= STEP_GAIN_LAT
             dx, dy = mc0 * ef - ms0 * el, ms0 * ef + mc0 * el
             # and a little short of it: the capture point must stay ahead of the next sole's heel whatever
-            # the landing costs
-            mc, ms = math.cos(st.yaw), math.sin(st.yaw)
-            # speed feedback: a walker slower than wanted steps shorter (and so speeds up), and faster longer
-            vf = mc * m.com_vel[0] + ms * m.com_vel[1]
-            mg = STEP_MARGIN * min(1.0, max(0.0, vf) / 1.0) + K_SPEED * max(
-                SPEED_BRAKE * (self.cmd_speed - vf), self.cmd_speed - vf
-            )
-            nominal.x, nominal.y = base[0] + dx - mg * mc, base[1] + dy - mg * ms
+            # the landing costs; speed feedback: a walker slower than wanted steps shorter (and so speeds up)
+            vf = mc0 * m.com_vel[0] + ms0 * m.com_vel[1]
+            mg = STEP_MARGIN * min(1.0, max(0.0, vf) / 1.0) + K_SPEED * max(0.0, self.cmd_speed - vf)
+            nominal.x, nominal.y = base[0] + dx - mg * mc0, base[1] + dy - mg * ms0
             self._plan_shift = (dx, dy)
             self._keep_feet_apart(nominal, st, tel.stance)
         return zmp
@@ -687,7 +672,7 @@ class WalkController:
             a = leg_ik_angles(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, sw)
             q[f"hip_{sw}_yaw"], q[f"hip_{sw}_roll"], q[f"hip_{sw}_pitch"] = a[0], a[1], a[2]
             q[f"knee_{sw}"], q[f"ankle_{sw}_pitch"], q[f"ankle_{sw}_roll"] = a[3], a[4], a[5]
-            if SWING_ANKLE and swing_u is not None:
+            if swing_u is not None:
                 q[f"ankle_{sw}_pitch"] = self._swing_ankle(a[4], swing_u, z)
             # stance ankle: centre of pressure where the capture-point law wants it
             f = self.feet[st]
@@ -826,17 +811,14 @@ class WalkController:
         top = self.z_pelvis
         if tel.phase != "walk":
             return top
-        if DIP_FROM_FEET:
-            # the step really being taken: the stance foot to where the swing foot is going (and the one just
-            # taken, early in the step)
-            st = self.feet[tel.stance]
-            tg = self.swing_target or st
-            step = math.hypot(tg.x - st.x, tg.y - st.y)
-            if tel.step_time < 0.5 * sp.step_time_s:
-                step = max(step, self.last_step_len)
-            half = 0.5 * min(sp.step_length_m, step)
-        else:
-            half = 0.5 * sp.step_length_m
+        # the step really being taken: the stance foot to where the swing foot is going (and the one just
+        # taken, early in the step)
+        st = self.feet[tel.stance]
+        tg = self.swing_target or st
+        step = math.hypot(tg.x - st.x, tg.y - st.y)
+        if tel.step_time < 0.5 * sp.step_time_s:
+            step = max(step, self.last_step_len)
+        half = 0.5 * min(sp.step_length_m, step)
         reach = 0.97 * self.leg
         z_ds = self.b.ankle_height + math.sqrt(max(0.0, reach * reach - half * half)) + 0.01 * self.speed
         dip = DIP_SCALE * max(0.0, top - z_ds)

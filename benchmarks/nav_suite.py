@@ -31,6 +31,7 @@ def run_entry(entry: dict) -> dict:
     s = res.summary
     out = {
         "name": entry["name"],
+        "suite_seed": entry.get("suite_seed", 0),
         "category": entry["category"],
         "feasible": entry["feasible"],
         "status": s["status"],
@@ -66,7 +67,8 @@ def main() -> None:
     for sd in seeds:
         for e in make_suite(sd):
             if args.only is None or e["category"] == args.only:
-                suite.append({**e, "name": e["name"] if len(seeds) == 1 else f"{e['name']}@{sd}"})
+                name = e["name"] if len(seeds) == 1 else f"{e['name']}@{sd}"
+                suite.append({**e, "name": name, "suite_seed": sd})
     with mp.Pool(args.jobs) as pool:
         rows = pool.map(run_entry, suite)
     by = defaultdict(list)
@@ -103,7 +105,7 @@ def main() -> None:
     if len(seeds) > 1:
         per = []
         for sd in seeds:
-            rs = [r for r in rows if r["name"].endswith(f"@{sd}") and r["feasible"]]
+            rs = [r for r in rows if r["suite_seed"] == sd and r["feasible"]]
             per.append(f"{sd}: {sum(r['status'] == 'reached' and not r['collided'] for r in rs)}/{len(rs)}")
         print("per seed: " + ", ".join(per))
     wall = sum(r["wall_s"] for r in rows)

@@ -27,7 +27,7 @@ ankle presses (SPEC.md: the paper had no balance feedback; this is what the prod
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from .anthropometry import Body
 from .gait import StepPlan, interpolate_keys, min_jerk, step_plan, swing_keys
@@ -41,6 +41,16 @@ COP_HEEL = 0.016  # m from the ankle: centre of pressure at the start of stance 
 COP_TOE = 0.103  # and at its end (ball of the foot)
 SOLE_MARGIN = 0.02  # m kept inside the sole's edges when moving the centre of pressure
 MAX_TURN_PER_STEP = math.radians(40.0)
+# Turning on the spot (step turns, as people do them): the inner foot opens (toes out, a V with the other foot)
+# by up to TURN_OPEN, the outer foot then closes by up to TURN_CLOSE (toes a little in); each foot so turns
+# by their sum per own step, the trunk by half of it per step. Bounded in angle per step, not in rad/s, so
+# that every body size turns 180 deg in the same number of steps. Both hips stay inside their yaw range
+# (the pelvis faces between the feet: half the opening is external rotation of each hip).
+TURN_OPEN = math.radians(60.0)
+TURN_CLOSE = math.radians(28.0)
+TURN_LEAD = math.radians(45.0)  # on the spot: how far the heading set point may run ahead of the feet
+TURN_STEP_TIME = 1.15  # on the spot: steps this much slower than stepping in place (time to swing the trunk)
+SOLE_GAP = 0.02  # m: the soles of a footstep and the stance foot are kept this far apart
 STEP_GROWTH = 0.3  # leg lengths: how much longer each step may be than the last, starting
 SWING_FORWARD_END = 0.934  # share of the swing by which the foot has come forwards
 EARLY_CONTACT_U = 0.902  # a swing foot that touches down after this share of the swing ends the step
@@ -234,12 +244,17 @@ class WalkController:
                 )
             ]
         length = self.last_step_len
+        on_spot = self._on_spot()
         for j in range(PREVIEW_STEPS):
             # lengthen gradually from a standstill, as people do over their first two or three steps
             length = min(plan.step_length_m, length + STEP_GROWTH * self.L)
             # turn towards the heading set point (the commanded turning rate, integrated), a little each step
             want = self.heading_des + self.cmd.yaw_rate_rps * plan.step_time_s * (j + 1)
-            turn = max(-MAX_TURN_PER_STEP, min(MAX_TURN_PER_STEP, wrap(want - psi)))
+            turn = wrap(want - psi)
+            lim = MAX_TURN_PER_STEP
+            if on_spot:  # step turns: the inner foot opens wide, the outer foot closes a little
+                lim = TURN_OPEN if (s == "l") == (turn > 0.0) else TURN_CLOSE
+            turn = max(-lim, min(lim, turn))
             psi_new = psi + turn
             mid = psi + 0.5 * turn
             cx += length * math.cos(mid)
@@ -257,6 +272,10 @@ class WalkController:
             )
             s = other(s)
         return out
+
+    def _on_spot(self) -> bool:
+        """Turning on the spot: no forward speed wanted, a turn commanded."""
+        return self.speed < 0.02 and abs(self.cmd.yaw_rate_rps) > 0.05 and not self.cmd.stop
 
     def _advance_of(self, f: Foot, stance: str) -> float:
         """How far footstep ``f`` lies ahead of the stance foot along the stance foot's direction."""
@@ -330,6 +349,11 @@ class WalkController:
         turning = abs(cmd.yaw_rate_rps) > 0.05
         if tel.phase == "walk":
             self.heading_des = wrap(self.heading_des + cmd.yaw_rate_rps * dt)
+            if self._on_spot():
+                # the set point leads the feet by at most TURN_LEAD: the turn ends where it was asked to
+                ys = self.feet[tel.stance].yaw
+                ref = ys + 0.5 * wrap((self.swing_target or self.feet[other(tel.stance)]).yaw - ys)
+                self.heading_des = ref + max(-TURN_LEAD, min(TURN_LEAD, wrap(self.heading_des - ref)))
         if abs(cmd.yaw_rate_rps) > 0.02 or tel.phase != "walk":
             self.line_anchor = (m.com[0], m.com[1])
         # the learnt speed scale applies to straight walking only (turns are walked as planned), fading in and
@@ -338,6 +362,12 @@ class WalkController:
         k_want = self.speed_scale if straight else 1.0
         self.scale_now += max(-SCALE_RATE * dt, min(SCALE_RATE * dt, k_want - self.scale_now))
         plan = step_plan(self.speed * self.scale_now, self.L, self.length_scale)
+        if self._on_spot():
+            plan = replace(
+                plan,
+                step_time_s=TURN_STEP_TIME * plan.step_time_s,
+                double_support_s=TURN_STEP_TIME * plan.double_support_s,
+            )
         if self.com_offset is None:
             self.com_offset = (m.com[0] - m.pelvis_pos[0], m.com[1] - m.pelvis_pos[1])
         else:
@@ -358,12 +388,13 @@ class WalkController:
             if (want > 0.0 or turning) and m.t > 0.3:
                 tel.phase = "shift"
                 tel.step_time = 0.0
-                tel.stance = "r"
+                # the first step is the inner foot's when turning on the spot (it opens), else the left's
+                tel.stance = "l" if want == 0.0 and cmd.yaw_rate_rps < -0.05 else "r"
                 tel.plan = plan
                 self.stopping = False
                 self.last_step_len = 0.0
-                self.plan_steps = self._plan_footsteps("r", plan)
-                self._first_len = self._advance_of(self.plan_steps[0], "r")
+                self.plan_steps = self._plan_footsteps(tel.stance, plan)
+                self._first_len = self._advance_of(self.plan_steps[0], tel.stance)
                 self._nominal_next = (self.plan_steps[0].x, self.plan_steps[0].y)
                 f0 = self.plan_steps[0]
                 self.swing_target = Foot(f0.x, f0.y, f0.yaw, f0.roll)
@@ -533,8 +564,35 @@ class WalkController:
         side = 1.0 if stance == "r" else -1.0  # the swing foot is to the left of a right stance foot
         lat = max(0.05, min(0.6 * self.L, side * fy))
         fx = max(-0.4 * self.L, min(MAX_REACH * self.L, fx))
+        # nor do the soles overlap (turned feet: a heel or toes reach across): the step goes out sideways
+        # until they are SOLE_GAP apart
+        rel = f.yaw - st.yaw
+        if self._soles_overlap(fx, side * lat, rel):
+            lo, hi = lat, lat + self.b.foot_length + self.b.foot_width
+            for _ in range(10):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if self._soles_overlap(fx, side * mid, rel) else (lo, mid)
+            lat = hi
         fy = side * lat
         f.x, f.y = st.x + c * fx - s * fy, st.y + s * fx + c * fy
+
+    def _soles_overlap(self, fx: float, fy: float, rel_yaw: float) -> bool:
+        """Whether a sole at (fx, fy), turned by ``rel_yaw``, in a stance sole's frame comes within SOLE_GAP
+        of it (separating axes of the two rectangles)."""
+        b = self.b
+        back = b.heel_behind_ankle + 0.5 * SOLE_GAP
+        front = b.foot_length - b.heel_behind_ankle + 0.5 * SOLE_GAP
+        half = 0.5 * b.foot_width + 0.5 * SOLE_GAP
+        c, s = math.cos(rel_yaw), math.sin(rel_yaw)
+        base = ((-back, -half), (front, -half), (front, half), (-back, half))
+        p = base
+        q = tuple((fx + c * x - s * y, fy + s * x + c * y) for x, y in base)
+        for nx, ny in ((1.0, 0.0), (0.0, 1.0), (c, s), (-s, c)):
+            a = [nx * x + ny * y for x, y in p]
+            d = [nx * x + ny * y for x, y in q]
+            if max(a) < min(d) or max(d) < min(a):
+                return False
+        return True
 
     def _touch_down(self, m: Measured, plan: StepPlan) -> None:
         tel = self.tel

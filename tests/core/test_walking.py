@@ -121,6 +121,42 @@ def test_turns_on_the_spot_and_stops(direction):
     assert sim.controller.tel.phase == "stand"
 
 
+@pytest.mark.parametrize("direction", [1.0, -1.0])
+@pytest.mark.parametrize("height", [1.5, 1.9])
+def test_step_turn_180_in_4_steps(height, direction):
+    """Turning on the spot at the navigator's rate for it: the trunk has turned 180 deg by the 4th touch-down
+    (before the 5th) for a small and a tall character, without falling or wandering off."""
+    from walker_addon.core.planner.reactive import WalkerLimits
+
+    rate = direction * WalkerLimits().yaw_rate_turn_max
+    sc = parse_scenario(
+        {
+            "version": 1,
+            "max_time_s": 6.0,
+            "walker": {"height_m": height, "mass_kg": 70.0 * (height / 1.75) ** 2},
+        }
+    )
+    sim = Simulation(sc)
+    sim.navigator = _Commanded(0.0, rate, stop_at=4.5)
+    ctl = sim.controller
+    touch_downs: list[float] = []
+    orig = ctl._touch_down
+
+    def touch_down(m, plan):
+        orig(m, plan)
+        touch_downs.append(m.t)
+
+    ctl._touch_down = touch_down
+    res = sim.run()
+    assert res.summary["status"] != "fell", res.summary["message"]
+    yaw = np.unwrap(np.radians(_torso_yaw_deg(res)))
+    turned = direction * (yaw - yaw[0])
+    assert turned.max() >= np.pi, np.degrees(turned.max())
+    t180 = float(res.frame_time[int(np.argmax(turned >= np.pi))])
+    assert sum(t <= t180 for t in touch_downs) <= 4, (t180, touch_downs)
+    assert np.hypot(*(res.com[-1, :2] - res.com[0, :2])) < 0.5
+
+
 def test_walks_a_curve():
     sim, res = _commanded(0.8, 0.4, stop_at=20.0, seconds=12.0)
     assert res.summary["status"] != "fell", res.summary["message"]

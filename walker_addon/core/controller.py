@@ -48,7 +48,9 @@ MAX_TURN_PER_STEP = math.radians(40.0)
 # (the pelvis faces between the feet: half the opening is external rotation of each hip).
 TURN_OPEN = math.radians(60.0)
 TURN_CLOSE = math.radians(28.0)
-TURN_LEAD = math.radians(45.0)  # on the spot: how far the heading set point may run ahead of the feet
+# on the spot: the heading set point runs at most this long a turn (at the commanded rate) ahead of the feet
+# (no further than the navigator still wants to turn: its rate falls with the heading error)
+TURN_LEAD_S = 0.4
 TURN_STEP_TIME = 1.15  # on the spot: steps this much slower than stepping in place (time to swing the trunk)
 SOLE_GAP = 0.02  # m: the soles of a footstep and the stance foot are kept this far apart
 STEP_GROWTH = 0.3  # leg lengths: how much longer each step may be than the last, starting
@@ -353,7 +355,8 @@ class WalkController:
                 # the set point leads the feet by at most TURN_LEAD: the turn ends where it was asked to
                 ys = self.feet[tel.stance].yaw
                 ref = ys + 0.5 * wrap((self.swing_target or self.feet[other(tel.stance)]).yaw - ys)
-                self.heading_des = ref + max(-TURN_LEAD, min(TURN_LEAD, wrap(self.heading_des - ref)))
+                lead = TURN_LEAD_S * abs(cmd.yaw_rate_rps)
+                self.heading_des = ref + max(-lead, min(lead, wrap(self.heading_des - ref)))
         if abs(cmd.yaw_rate_rps) > 0.02 or tel.phase != "walk":
             self.line_anchor = (m.com[0], m.com[1])
         # the learnt speed scale applies to straight walking only (turns are walked as planned), fading in and

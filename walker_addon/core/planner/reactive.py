@@ -41,7 +41,7 @@ class WalkerLimits:
     accel: float = 0.5
     turn_radius_m: float = 1.0  # while walking: yaw rate <= v / turn_radius_m
     yaw_rate_walk_max: float = 0.8
-    yaw_rate_turn_max: float = 1.2  # turning on the spot (step turns: 180 deg in ~4 steps)
+    yaw_rate_turn_max: float = 1.6  # turning on the spot (the gait bounds it to 180 deg in 4 step turns)
     half_width_m: float = 0.25
 
 

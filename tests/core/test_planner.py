@@ -424,7 +424,11 @@ def test_navigator_limits_and_turn_in_place_for_a_goal_behind():
     res = plan_route((0, 0), 0.0, goal, [], omap, 0.4)
     nav = Navigator(res, goal, 0.5, omap, lim)
     first = nav.command(0.0, 0.0, 0.0, 0.0, 0.0)
-    assert first.mode == "turn_in_place" and first.speed_mps == 0.0 and 0 < abs(first.yaw_rate_rps) <= 1.2
+    assert (
+        first.mode == "turn_in_place"
+        and first.speed_mps == 0.0
+        and 0 < abs(first.yaw_rate_rps) <= lim.yaw_rate_turn_max
+    )
     log, end = _unicycle_run(Navigator(res, goal, 0.5, omap, lim), omap, (0.0, 0.0, 0.0), lim)
     assert log[-1][2].done
     assert np.hypot(end[0] - goal[0], end[1] - goal[1]) <= 0.5

@@ -32,7 +32,10 @@ class PlanResult:
     start and ending at (or within tolerance of) the goal; empty when not ok. ``corners`` is the unsmoothed
     shortest polyline ``(k, 2)``. ``target_index[i]`` is the index in ``path`` closest to waypoint i (the
     last entry is the goal). ``clearance_m`` is the inflation actually used (the preferred one or, in narrow
-    places, the minimum one).
+    places, the minimum one). With a hard clearance (``plan_route(hard_clearance_m=...)``) the route may
+    come closer than ``clearance_m`` where that saves enough length, never closer than
+    ``hard_clearance_m``. ``path_clearance[i]`` is the clearance of ``path[i]`` (capped a little above
+    ``clearance_m``), so the follower can tell the tight stretches.
     """
 
     ok: bool
@@ -44,6 +47,8 @@ class PlanResult:
     target_index: list[int] = field(default_factory=list)
     clearance_m: float = 0.0
     plan_time_s: float = 0.0
+    hard_clearance_m: float = 0.0
+    path_clearance: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 @dataclass
@@ -93,11 +98,49 @@ def _graph(omap: ObstacleMap, r: float) -> _Graph:
     return g
 
 
+def _graph_two(omap: ObstacleMap, r: float, soft_r: float) -> _Graph:
+    """The nodes of both clearances (one sentinel): a route may pass each corner tight or comfortably."""
+    key = (round(float(r), 6), round(float(soft_r), 6))
+    g = omap._graph_cache.get(key)
+    if g is not None:
+        return g
+    a, b = _graph(omap, r), _graph(omap, soft_r)
+    if len(a.P) == 0:
+        g = a
+    else:
+        g = _Graph(*(np.vstack([x, y[1:]]) for x, y in ((a.P, b.P), (a.A, b.A), (a.B, b.B), (a.N, b.N))))
+    omap._graph_cache[key] = g
+    return g
+
+
+TIGHT_SAMPLE_M = 0.05
+
+
+def tight_length(omap: ObstacleMap, a: np.ndarray, b: np.ndarray, hard_r: float, soft_r: float) -> float:
+    """Length (m) of segment a-b inside ``soft_r`` of a footprint, each bit weighted by its depth.
+
+    A point at clearance c counts (soft_r - c) / (soft_r - hard_r), clipped to [0, 1]: 1 at the hard
+    clearance, 0 at the comfortable one.
+    """
+    length = float(np.hypot(*(b - a)))
+    n = max(1, int(math.ceil(length / TIGHT_SAMPLE_M)))
+    t = (np.arange(n) + 0.5) / n
+    pts = a[None, :] + t[:, None] * (b - a)[None, :]
+    c = omap.clearance(pts, max_r=soft_r)
+    depth = np.clip((soft_r - c) / max(soft_r - hard_r, 1e-6), 0.0, 1.0)
+    return float(depth.sum()) * length / n
+
+
 class _Search:
     """Lazy A* over the visibility graph plus two terminals (src = V, dst = V + 1)."""
 
-    def __init__(self, omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, swap):
+    def __init__(
+        self, omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, swap, soft_r=0.0, weight=0.0
+    ):
         self.omap, self.gr, self.r, self.raster_r = omap, graph, r, min(r, raster_r)
+        # clearance-aware cost: an edge that keeps r but not soft_r costs its length plus weight x the
+        # length it spends inside soft_r, each bit weighted by how deep it goes (1 at r)
+        self.soft_r, self.weight = (soft_r, weight) if soft_r > r and weight > 0 else (0.0, 0.0)
         self.cache = cache  # edge results shared by the forward and the backward search
         self.swap = swap  # True for the backward search: its src is the forward search's dst
         V = len(graph.P)
@@ -109,22 +152,23 @@ class _Search:
         self.parent = np.full(V + 2, -1, dtype=np.int64)
         self.dst = self.P[V + 1]
         self.h = np.hypot(self.P[:, 0] - self.dst[0], self.P[:, 1] - self.dst[1])
-        self.heap: list = [(self.h[V], 0.0, V, -1)]
+        self.heap: list = [(self.h[V], 0.0, V, -1, True)]
         self.done = False
         self.found = False
         self.n_checks = 0
 
-    def _edge_ok(self, u: int, v: int) -> bool:
+    def _edge_cost(self, u: int, v: int) -> float | None:
+        """Extra cost of edge u-v beyond its length (0 when it keeps the soft clearance), None if blocked."""
         V = self.V
         gu = u if u < V or not self.swap else 2 * V + 1 - u
         gv = v if v < V or not self.swap else 2 * V + 1 - v
         key = (gu, gv) if gu < gv else (gv, gu)
-        hit = self.cache.get(key)
-        if hit is None:
-            hit = self.cache[key] = self._edge_check(u, v)
-        return hit
+        if key in self.cache:
+            return self.cache[key]
+        c = self.cache[key] = self._edge_check(u, v)
+        return c
 
-    def _edge_check(self, u: int, v: int) -> bool:
+    def _edge_check(self, u: int, v: int) -> float | None:
         thr = self.r
         reduced = False
         for w in (u, v):
@@ -133,9 +177,18 @@ class _Search:
                 reduced = True
         a, b = self.P[u], self.P[v]
         self.n_checks += 1
-        if not reduced and self.omap.segment_hits_raster(a, b, self.raster_r):
-            return False
-        return self.omap.segment_min_distance(a, b, thr) >= thr - 1e-7
+        omap = self.omap
+        sr = self.soft_r
+        if sr > 0.0:
+            if not omap.segment_hits_raster(a, b, sr) and omap.segment_min_distance(a, b, sr) >= sr - 1e-7:
+                return 0.0
+        if not reduced and omap.segment_hits_raster(a, b, self.raster_r):
+            return None
+        if omap.segment_min_distance(a, b, thr) < thr - 1e-7:
+            return None
+        if sr <= 0.0:
+            return 0.0
+        return self.weight * tight_length(omap, a, b, thr, sr)
 
     def _expand(self, u: int) -> None:
         gr, V = self.gr, self.V
@@ -164,7 +217,7 @@ class _Search:
             gs = gu + d
             fs = gs + self.h[cand]
             for f, gg, v in zip(fs.tolist(), gs.tolist(), cand.tolist(), strict=True):
-                heapq.heappush(self.heap, (f, gg, v, u))
+                heapq.heappush(self.heap, (f, gg, v, u, False))
         if not self.closed[V + 1]:
             tangent_ok = True
             if u < V:
@@ -173,16 +226,21 @@ class _Search:
                 tangent_ok = (w2[0] * au[1] - w2[1] * au[0]) * (w2[0] * bu[1] - w2[1] * bu[0]) >= -1e-12
             if tangent_ok:
                 gg = gu + float(self.h[u])
-                heapq.heappush(self.heap, (gg, gg, V + 1, u))
+                heapq.heappush(self.heap, (gg, gg, V + 1, u, False))
 
     def step(self) -> None:
         """Pop entries until one node is closed. Sets ``done`` (and ``found``) when the search ends."""
         while self.heap:
-            f, gg, v, u = heapq.heappop(self.heap)
+            f, gg, v, u, costed = heapq.heappop(self.heap)
             if self.closed[v]:
                 continue
-            if u >= 0 and not self._edge_ok(u, v):
-                continue  # a blocked edge: keep popping until a node is closed
+            if not costed:
+                extra = self._edge_cost(u, v)
+                if extra is None:
+                    continue  # a blocked edge: keep popping until a node is closed
+                if extra > 0.0:  # lazily costed: back into the queue with its full cost
+                    heapq.heappush(self.heap, (f + extra, gg + extra, v, u, True))
+                    continue
             self.closed[v] = True
             self.g[v] = gg
             self.parent[v] = u
@@ -203,14 +261,29 @@ class _Search:
 
 
 def _shortest(
-    omap: ObstacleMap, r: float, src, dst, thr_src: float, thr_dst: float, max_steps: int, raster_r: float
+    omap: ObstacleMap,
+    r: float,
+    src,
+    dst,
+    thr_src: float,
+    thr_dst: float,
+    max_steps: int,
+    raster_r: float,
+    soft_r: float = 0.0,
+    weight: float = 0.0,
 ):
-    """Returns (polyline or None, side) with side "start"/"target" naming the enclosed end on failure."""
-    graph = _graph(omap, r)
+    """Returns (polyline or None, side) with side "start"/"target" naming the enclosed end on failure.
+
+    With ``soft_r > r`` and ``weight > 0`` the route keeps ``r`` and minimises its length plus ``weight``
+    times its depth-weighted length inside ``soft_r`` (:func:`tight_length`).
+    """
+    soft = soft_r > r and weight > 0.0
+    graph = _graph_two(omap, r, soft_r) if soft else _graph(omap, r)
     cache: dict = {}
     V = len(graph.P)
-    fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False)
-    bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r, cache, True)
+    sw = (soft_r, weight) if soft else (0.0, 0.0)
+    fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False, *sw)
+    bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r, cache, True, *sw)
     # the backward search runs at a quarter of the rate: it is there to notice an enclosed target early
     for k in range(max_steps):
         fwd.step()
@@ -370,6 +443,8 @@ def plan_route(
     spacing_m: float = 0.15,
     body_radius_m: float = 0.25,
     max_steps: int = 200_000,
+    hard_clearance_m: float | None = None,
+    tight_weight: float = 0.5,
 ) -> PlanResult:
     """Plan start -> waypoints (in order) -> goal on the map inflated by ``clearance_m``.
 
@@ -387,6 +462,12 @@ def plan_route(
         spacing_m: spacing of the returned dense path.
         body_radius_m: the walker's real half-width. A goal or waypoint with no point within its tolerance
             that keeps this much clearance is unreachable.
+        hard_clearance_m, tight_weight: clearance-aware planning. With ``hard_clearance_m <
+            clearance_m`` the route keeps ``hard_clearance_m`` (walker half-width + a small hard margin)
+            and minimises its length plus ``tight_weight`` times the length it spends inside
+            ``clearance_m`` (weighted by depth: 1 at the hard clearance, 0 at the comfortable one). So it
+            squeezes through a gap narrower than the comfortable clearance only when the detour around
+            it is longer than that penalty, and keeps the comfortable clearance everywhere else.
 
     A start inside the margin (but outside every footprint) is allowed: segments leaving it only need to
     keep the start's own clearance. Unreachable cases return ``ok=False``, ``status="unreachable"`` and a
@@ -411,16 +492,19 @@ def plan_route(
         if i_in >= 0:
             return fail(f"{name} is inside obstacles[{i_in}]")
 
-    def corners_for(r: float):
+    def corners_for(r: float, soft_r: float = 0.0):
+        r_ap = max(r, soft_r)
         corners = [start]
         marks: list[int] = []
         cur = start
         cur_thr = min(r, float(omap.clearance(start[None], max_r=r + 0.1)[0]))
         for name, tgt in zip(names, targets, strict=True):
-            c_t = float(omap.clearance(tgt[None], max_r=r + 0.1)[0])
+            c_t = float(omap.clearance(tgt[None], max_r=r_ap + 0.1)[0])
             end, thr_t = tgt, r
-            if c_t < r:
-                ap = _approach_point(omap, tgt, r, tolerance_m)
+            if c_t < r_ap:
+                ap = _approach_point(omap, tgt, r_ap, tolerance_m)
+                if ap is None and r_ap > r and c_t < r:
+                    ap = _approach_point(omap, tgt, r, tolerance_m)
                 if ap is None and c_t < body_radius_m:
                     ap = _approach_point(omap, tgt, body_radius_m, tolerance_m)
                     if ap is None:
@@ -438,11 +522,13 @@ def plan_route(
                 elif ap is not None:
                     end = ap
                 else:
-                    thr_t = c_t
+                    thr_t = min(r, c_t)
             if cur_thr <= 1e-4 or thr_t <= 1e-4:
                 poly, side = None, ("start" if cur_thr <= 1e-4 else "target")
             else:
-                poly, side = _shortest(omap, r, cur, end, cur_thr, thr_t, max_steps, clearance_m)
+                poly, side = _shortest(
+                    omap, r, cur, end, cur_thr, thr_t, max_steps, r_lo, soft_r, tight_weight
+                )
             if poly is None:
                 if side == "budget":
                     return None, None, f"{name}: no route found within the search budget"
@@ -463,6 +549,8 @@ def plan_route(
     # First the route with the preferred clearance; if it is within prefer_ratio of the straight-line
     # length it is within prefer_ratio of the minimum-clearance route too, and that search is skipped.
     r2 = clearance_m + preferred_extra_m
+    tight = hard_clearance_m is not None and 0.0 < hard_clearance_m < clearance_m and tight_weight > 0.0
+    r_lo = float(hard_clearance_m) if tight else clearance_m  # the raster every search shares
     C2 = None
     chosen = None
     if preferred_extra_m > 0:
@@ -470,7 +558,7 @@ def plan_route(
         if C2 is not None and _length(C2) <= prefer_ratio * _length(np.vstack([start] + targets)):
             chosen = (C2, marks2, r2)
     if chosen is None:
-        C, marks, err = corners_for(clearance_m)
+        C, marks, err = corners_for(r_lo, clearance_m) if tight else corners_for(clearance_m)
         if C is None:
             return fail(err)
         chosen = (C, marks, clearance_m)
@@ -487,7 +575,10 @@ def plan_route(
         lo = lo + int(np.argmin(dd))
         tidx.append(lo)
     tidx[-1] = len(path) - 1
-    return PlanResult(True, "ok", "ok", path, _length(path), C, tidx, r, time.perf_counter() - t0)
+    pc = omap.clearance(path, max_r=r + 0.05)
+    return PlanResult(
+        True, "ok", "ok", path, _length(path), C, tidx, r, time.perf_counter() - t0, r_lo, pc
+    )  # fmt: skip
 
 
 def _length(p: np.ndarray) -> float:

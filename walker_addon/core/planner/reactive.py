@@ -31,6 +31,8 @@ from .global_plan import PlanResult, plan_route
 
 CORNER_SLACK_M = 0.05  # how far outside a bend of the route the walker may swing when taking it at speed
 SHARP_CURVE_SPEED = 0.45  # m/s: a bend tighter than the gait's turning radius is walked this fast
+TIGHT_SPEED = 0.6  # m/s: a stretch of the route closer to obstacles than the comfortable clearance
+TIGHT_PAD_M = 0.3  # ... and this much of the route before and after it
 
 
 @dataclass(frozen=True)
@@ -86,6 +88,8 @@ class Navigator:
         replan_interval_s: float = 1.0,
         replan: bool = True,
         heading_blend_rate: float = 1.5,
+        hard_clearance_m: float | None = None,
+        tight_speed_mps: float = TIGHT_SPEED,
     ) -> None:
         self.lim = limits or WalkerLimits()
         self.goal = np.asarray(goal_xy, dtype=float)
@@ -94,6 +98,8 @@ class Navigator:
         self.waypoints = [np.asarray(w, dtype=float) for w in waypoints]
         self.next_wp = 0
         self.clearance = clearance_m
+        self.hard_clearance = hard_clearance_m
+        self.tight_speed = float(tight_speed_mps)
         self.fov = math.radians(fov_deg)
         self.tip_enter = math.radians(tip_enter_deg)
         self.tip_exit = math.radians(tip_exit_deg)
@@ -137,12 +143,34 @@ class Navigator:
             kappa[1:-1] = turn / np.maximum(ds, 1e-6)
             self.kappa = kappa
             self.v_curve = self._corner_speeds(turn, ds)
+            self.tight = self._tight_mask(plan)
+            self.v_curve[self.tight] = np.minimum(self.v_curve[self.tight], self.tight_speed)
         else:
             self.seg_len = np.zeros(0)
             self.s = np.zeros(max(n, 1))
             self.kappa = np.zeros(max(n, 1))
             self.v_curve = np.full(max(n, 1), self.lim.v_max)
+            self.tight = np.zeros(max(n, 1), dtype=bool)
         self.spacing = float(np.median(self.seg_len)) if len(self.seg_len) else 0.15
+
+    def _tight_mask(self, plan: PlanResult) -> np.ndarray:
+        """Route samples on (or within ``TIGHT_PAD_M`` of) a stretch closer than the plan's clearance."""
+        n = len(self.path)
+        pc = getattr(plan, "path_clearance", None)
+        if pc is None or len(pc) != n or plan.hard_clearance_m >= plan.clearance_m:
+            return np.zeros(n, dtype=bool)
+        low = pc < plan.clearance_m - 0.01
+        if not low.any():
+            return low
+        # dilate along the route by TIGHT_PAD_M of arc length
+        s = self.s
+        idx = np.nonzero(low)[0]
+        lo = np.searchsorted(s, s[idx] - TIGHT_PAD_M, side="left")
+        hi = np.searchsorted(s, s[idx] + TIGHT_PAD_M, side="right")
+        mark = np.zeros(n + 1, dtype=np.int64)
+        np.add.at(mark, lo, 1)
+        np.add.at(mark, hi, -1)
+        return np.cumsum(mark)[:n] > 0
 
     def _project(self, p: np.ndarray) -> float:
         """Advance the route index to the nearest point in a window ahead; returns the cross-track error."""
@@ -218,7 +246,8 @@ class Navigator:
         self.last_replan = t
         res = plan_route(
             p, heading, self.goal, self.waypoints[self.next_wp :], self.omap, self.clearance,
-            tolerance_m=self.tol, turn_radius_m=self.lim.turn_radius_m,
+            tolerance_m=self.tol, turn_radius_m=self.lim.turn_radius_m, body_radius_m=self.lim.half_width_m,
+            hard_clearance_m=self.hard_clearance,
         )  # fmt: skip
         if res.ok:
             self.n_replans += 1
@@ -461,12 +490,15 @@ def make_navigator(
     margin_m: float = 0.15,
     limits: WalkerLimits | None = None,
     omap: ObstacleMap | None = None,
+    hard_margin_m: float | None = None,
 ) -> tuple[Navigator | None, PlanResult, ObstacleMap]:
     """Plan a scenario's route and build its Navigator: ``(navigator or None, plan, map)``.
 
     ``scenario`` is a :class:`walker_addon.core.scenario.Scenario` with a goal. The clearance is the
-    walker's half-width (from its height) plus ``margin_m``; ``v_max`` is the walker's speed. When the plan
-    is not ok (unreachable), the navigator is None and ``plan.message`` says why.
+    walker's half-width (from its height) plus ``margin_m``; ``v_max`` is the walker's speed. With
+    ``hard_margin_m`` (< ``margin_m``) the route may come down to half-width + ``hard_margin_m`` in gaps
+    that would otherwise cost a long detour (see :func:`plan_route`), and is walked slowly there. When the
+    plan is not ok (unreachable), the navigator is None and ``plan.message`` says why.
     """
     if scenario.goal is None:
         raise ValueError("make_navigator needs a scenario with a goal")
@@ -474,15 +506,17 @@ def make_navigator(
     lim = limits or WalkerLimits(v_max=scenario.walker.speed_mps, half_width_m=hw)
     omap = omap or ObstacleMap(scenario.obstacles)
     clearance = lim.half_width_m + margin_m
+    hard = None if hard_margin_m is None else lim.half_width_m + hard_margin_m
     goal = scenario.goal.position
     plan = plan_route(
         scenario.start.position, math.radians(scenario.start.heading_deg), goal, scenario.waypoints, omap,
         clearance, tolerance_m=scenario.goal.tolerance_m, body_radius_m=lim.half_width_m,
-        turn_radius_m=0.9 * lim.turn_radius_m,
+        turn_radius_m=0.9 * lim.turn_radius_m, hard_clearance_m=hard,
     )  # fmt: skip
     if not plan.ok:
         return None, plan, omap
     nav = Navigator(
-        plan, goal, scenario.goal.tolerance_m, omap, lim, waypoints=scenario.waypoints, clearance_m=clearance
-    )
+        plan, goal, scenario.goal.tolerance_m, omap, lim, waypoints=scenario.waypoints, clearance_m=clearance,
+        hard_clearance_m=hard,
+    )  # fmt: skip
     return nav, plan, omap

@@ -362,6 +362,70 @@ def _arc_points(c, Re, a0, dth, spacing):
     return np.column_stack([c[0] + Re * np.cos(a), c[1] + Re * np.sin(a)])
 
 
+def _segments_clearance(omap: ObstacleMap, pts: Sequence[np.ndarray], cap: float) -> tuple[float, np.ndarray]:
+    """Smallest clearance (capped) along the polyline ``pts`` and the point where it occurs."""
+    sample = np.vstack(
+        [_sample_segment(a, b, TIGHT_SAMPLE_M) for a, b in zip(pts[:-1], pts[1:])] + [pts[-1][None]]
+    )
+    c = omap.clearance(sample, max_r=cap)
+    i = int(np.argmin(c))
+    return float(c[i]), sample[i]
+
+
+def center_tight_corners(
+    omap: ObstacleMap,
+    corners: np.ndarray,
+    hard_r: float,
+    soft_r: float,
+    fixed: Sequence[int] = (),
+    passes: int = 1,
+) -> np.ndarray:
+    """Move the corners of a route that passes closer than ``soft_r`` towards the middle of the gap.
+
+    The shortest route hugs one side of a narrow gap at ``hard_r`` while the other side may be farther
+    away. Each interior corner (except those in ``fixed``, the waypoints) whose two segments come closer
+    than ``soft_r`` is moved away from the nearest obstacle along those segments, as far as that raises
+    their smallest clearance (at most ``soft_r - hard_r`` plus a little); the route never gets closer than
+    it was. Returns a new ``(k, 2)`` array.
+    """
+    C = np.array(corners, dtype=float)
+    k = len(C)
+    if k < 3 or soft_r <= hard_r:
+        return C
+    steps = np.linspace(0.1, 1.0, 10) * (soft_r - hard_r)
+    fixed_set = set(fixed)
+    for _ in range(passes):
+        moved = False
+        for i in range(1, k - 1):
+            if i in fixed_set:
+                continue
+            c0, q = _segments_clearance(omap, C[i - 1 : i + 2], soft_r)
+            if c0 >= soft_r - 1e-3:
+                continue
+            ids, dd, closest = omap.distances(q, soft_r + 0.05)
+            if len(ids) == 0:
+                continue
+            away = q - closest[int(np.argmin(dd))]
+            na = float(np.hypot(*away))
+            if na < 1e-9:
+                continue
+            away /= na
+            best, best_p = c0, None
+            for d in steps.tolist():
+                p = C[i] + d * away
+                if omap.clearance(p[None], max_r=soft_r)[0] < hard_r:
+                    break
+                c1, _ = _segments_clearance(omap, [C[i - 1], p, C[i + 1]], soft_r)
+                if c1 > best + 1e-3:
+                    best, best_p = c1, p
+            if best_p is not None:
+                C[i] = best_p
+                moved = True
+        if not moved:
+            break
+    return C
+
+
 def smooth_polyline(
     omap: ObstacleMap,
     corners: np.ndarray,
@@ -565,6 +629,8 @@ def plan_route(
         if C2 is not None and _length(C2) <= prefer_ratio * _length(C):
             chosen = (C2, marks2, r2)
     C, marks, r = chosen
+    if tight and r == clearance_m:
+        C = center_tight_corners(omap, C, r_lo, clearance_m, fixed=marks)
     path = smooth_polyline(
         omap, C, r, turn_radius_m, spacing_m, protect=marks[:-1], protect_cut_m=0.4 * tolerance_m
     )

@@ -32,7 +32,9 @@ from .global_plan import PlanResult, plan_route
 CORNER_SLACK_M = 0.05  # how far outside a bend of the route the walker may swing when taking it at speed
 SHARP_CURVE_SPEED = 0.45  # m/s: a bend tighter than the gait's turning radius is walked this fast
 TIGHT_SPEED = 0.6  # m/s: a stretch of the route closer to obstacles than the comfortable clearance
-TIGHT_PAD_M = 0.3  # ... and this much of the route before and after it
+TIGHT_PAD_M = 0.5  # ... and this much of the route before and after it
+TIGHT_LOOK_M = 1.0  # within this much of a tight stretch the steering target lies closer:
+TIGHT_LOOKAHEAD = (0.6, 0.5)  # lookahead = a + b * speed (m; elsewhere 0.6 + 0.5 * speed)
 
 
 @dataclass(frozen=True)
@@ -182,6 +184,17 @@ class Navigator:
         k = int(np.argmin(d))
         self.idx = max(self.idx, lo + k)
         return float(d[k])
+
+    def _lookahead_distance(self, v_now: float) -> float:
+        """How far ahead on the route the steering target lies: shorter on and before a tight stretch.
+
+        Pure pursuit cuts the inside of a bend by roughly the lookahead times the bend angle, and in a
+        tight stretch the obstacle the route bends around is closer than the comfortable clearance.
+        """
+        hi = min(len(self.tight), self.idx + int(TIGHT_LOOK_M / max(self.spacing, 1e-3)) + 1)
+        if self.tight[self.idx : hi].any():
+            return TIGHT_LOOKAHEAD[0] + TIGHT_LOOKAHEAD[1] * v_now
+        return 0.6 + 0.5 * v_now
 
     def _lookahead_point(self, dist: float) -> tuple[np.ndarray, bool]:
         s_target = self.s[self.idx] + dist
@@ -360,7 +373,7 @@ class Navigator:
                 self._replan(t, p, heading_rad)
                 self._project(p)
 
-        look = 0.6 + 0.5 * v_now
+        look = self._lookahead_distance(v_now)
         target, at_end = self._lookahead_point(look)
         if self.next_wp >= len(self.waypoints):
             remaining = (

@@ -365,7 +365,8 @@ def _arc_points(c, Re, a0, dth, spacing):
 def _segments_clearance(omap: ObstacleMap, pts: Sequence[np.ndarray], cap: float) -> tuple[float, np.ndarray]:
     """Smallest clearance (capped) along the polyline ``pts`` and the point where it occurs."""
     sample = np.vstack(
-        [_sample_segment(a, b, TIGHT_SAMPLE_M) for a, b in zip(pts[:-1], pts[1:])] + [pts[-1][None]]
+        [_sample_segment(a, b, TIGHT_SAMPLE_M) for a, b in zip(pts[:-1], pts[1:], strict=True)]
+        + [pts[-1][None]]
     )
     c = omap.clearance(sample, max_r=cap)
     i = int(np.argmin(c))

@@ -653,3 +653,78 @@ def test_closed_loop_unicycle_suite():
         assert r.get("waypoints_in_order", True)
     for r in infeas:
         assert not r["plan_ok"] and r["plan_time_s"] < 1.0, r["name"]
+
+
+# ---------------------------------------------------------------------------------------------------------
+# clearance-aware planning: the comfortable clearance where it is cheap, the hard one only in a narrow gap
+
+
+def _wall_with_gap(gap: float, half_len: float = 6.0) -> list:
+    """A wall across the line at x = 4 with a gap of ``gap`` m (surface to surface) centred on y = 0."""
+    return [
+        BoxObstacle((4.0, gap / 2 + half_len / 2), (0.3, half_len, 1.0)),
+        BoxObstacle((4.0, -gap / 2 - half_len / 2), (0.3, half_len, 1.0)),
+    ]
+
+
+def test_a_gap_narrower_than_the_comfortable_clearance_is_taken_with_the_hard_margin():
+    """A 0.8 m gap in a 12 m wall: closed at 0.45 m (needs 0.9 m), open at the hard 0.35 m. With the hard
+    clearance the route goes through it (no 6 m detour) and keeps >= 0.35 m everywhere; the tight stretch
+    is marked and walked slowly."""
+    obs = _wall_with_gap(0.8)
+    omap = ObstacleMap(obs)
+    comfy = plan_route((0.0, 0.0), 0.0, (8.0, 0.0), [], omap, 0.45)
+    assert comfy.ok and comfy.length_m > 12.0  # around the wall
+    res = plan_route((0.0, 0.0), 0.0, (8.0, 0.0), [], omap, 0.45, hard_clearance_m=0.35)
+    assert res.ok, res.message
+    assert res.length_m < 8.2
+    cl = brute_clearance(dense(res.path), omap.polys)
+    assert cl.min() >= 0.35 - 1e-6
+    assert cl.min() >= 0.4 - 0.02  # in the middle of the gap, not hugging one side
+    assert res.hard_clearance_m == 0.35 and res.clearance_m == 0.45
+    assert len(res.path_clearance) == len(res.path) and res.path_clearance.min() < 0.45
+    lim = WalkerLimits(v_max=1.3, turn_radius_m=1.5, yaw_rate_walk_max=0.6)
+    nav = Navigator(res, (8.0, 0.0), 0.5, omap, lim, clearance_m=0.45, hard_clearance_m=0.35)
+    at_gap = np.abs(res.path[:, 0] - 4.0) < 0.2
+    assert nav.tight[at_gap].all() and not nav.tight[0]
+    assert nav.v_curve[at_gap].max() <= 0.6 + 1e-9
+
+
+def test_a_wide_gap_and_a_lone_obstacle_keep_the_comfortable_clearance():
+    """With a hard clearance allowed, a 1.2 m gap (wide enough for 2 x 0.45 m) and a lone box on the line
+    are still passed at the comfortable clearance: hugging them would save less than it costs."""
+    for obs in (_wall_with_gap(1.2), [BoxObstacle((4.0, 0.1), (1.0, 1.0, 1.0))]):
+        omap = ObstacleMap(obs)
+        res = plan_route((0.0, 0.0), 0.0, (8.0, 0.0), [], omap, 0.45, hard_clearance_m=0.35)
+        assert res.ok, res.message
+        assert brute_clearance(dense(res.path), omap.polys).min() >= 0.45 - 1e-6
+        nav = Navigator(res, (8.0, 0.0), 0.5, omap, clearance_m=0.45, hard_clearance_m=0.35)
+        assert not nav.tight.any()
+
+
+def test_the_tight_weight_trades_length_against_clearance():
+    """Two 0.6 m boxes 0.8 m apart on the line: the gap is open only at the hard clearance, walking around
+    one box at the comfortable clearance costs ~0.5 m more. At the default weight squeezing through is
+    worth it; at a heavy weight (tight length counts 5x) the route goes around at >= 0.45 m."""
+    obs = [BoxObstacle((4.0, 0.7), (0.6, 0.6, 1.0)), BoxObstacle((4.0, -0.7), (0.6, 0.6, 1.0))]
+    omap = ObstacleMap(obs)
+    res = plan_route((0.0, 0.0), 0.0, (8.0, 0.0), [], omap, 0.45, hard_clearance_m=0.35)
+    heavy = plan_route((0.0, 0.0), 0.0, (8.0, 0.0), [], omap, 0.45, hard_clearance_m=0.35, tight_weight=5.0)
+    assert res.ok and heavy.ok
+    assert res.length_m < 8.05 and heavy.length_m > res.length_m + 0.2
+    assert 0.35 - 1e-6 <= brute_clearance(dense(res.path), omap.polys).min() < 0.45
+    assert brute_clearance(dense(heavy.path), omap.polys).min() >= 0.45 - 1e-6
+
+
+def test_centering_moves_a_corner_away_from_the_side_it_hugs():
+    from walker_addon.core.planner.global_plan import center_tight_corners
+
+    omap = ObstacleMap([BoxObstacle((0.0, -0.5), (1.0, 1.0, 1.0)), BoxObstacle((0.0, 1.3), (1.0, 1.0, 1.0))])
+    # the gap is y in [0, 0.8]; a route bending at y = 0.35 hugs the lower box
+    C = np.array([[-3.0, 0.2], [0.0, 0.35], [3.0, 0.2]])
+    before = brute_clearance(dense(C), omap.polys).min()
+    C2 = center_tight_corners(omap, C, 0.35, 0.45)
+    after = brute_clearance(dense(C2), omap.polys).min()
+    assert after > before + 0.02
+    assert np.allclose(C2[[0, 2]], C[[0, 2]])  # the ends stay
+    assert np.allclose(center_tight_corners(omap, C, 0.35, 0.45, fixed=[1]), C)

@@ -91,8 +91,9 @@ class PlannedNavigator:
             yaw_rate_walk_max=YAW_RATE_WALK_MAX,
         )
         self.nav, self.plan, _ = plan_and_follow(
-            scenario, margin_m=PLAN_MARGIN_M, limits=limits, hard_margin_m=HARD_MARGIN_M
-        )
+            scenario, margin_m=PLAN_MARGIN_M, limits=limits, hard_margin_m=HARD_MARGIN_M,
+            prefer_ratio=PREFER_RATIO,
+        )  # fmt: skip
         self.unreachable = not self.plan.ok
         self.message = self.plan.message if self.unreachable else ""
         path = self.plan.path if self.plan.ok else np.zeros((0, 2))
@@ -108,6 +109,7 @@ class PlannedNavigator:
 PLAN_MARGIN_M = 0.2  # clearance kept beyond the walker's half-width (swinging arms, sway, tracking)
 # ... except in a gap that would otherwise cost a long detour: walked slowly with at least this margin
 HARD_MARGIN_M = 0.1
+PREFER_RATIO = 1.02  # the route with 0.1 m more margin is taken if at most this much longer
 # what the gait follows comfortably: turns of at least this radius while walking, and this fast at most
 TURN_RADIUS_M = 1.5
 YAW_RATE_WALK_MAX = 0.6

@@ -92,6 +92,7 @@ class Navigator:
         heading_blend_rate: float = 1.5,
         hard_clearance_m: float | None = None,
         tight_speed_mps: float = TIGHT_SPEED,
+        prefer_ratio: float = 1.04,
     ) -> None:
         self.lim = limits or WalkerLimits()
         self.goal = np.asarray(goal_xy, dtype=float)
@@ -101,6 +102,7 @@ class Navigator:
         self.next_wp = 0
         self.clearance = clearance_m
         self.hard_clearance = hard_clearance_m
+        self.prefer_ratio = float(prefer_ratio)
         self.tight_speed = float(tight_speed_mps)
         self.fov = math.radians(fov_deg)
         self.tip_enter = math.radians(tip_enter_deg)
@@ -260,7 +262,7 @@ class Navigator:
         res = plan_route(
             p, heading, self.goal, self.waypoints[self.next_wp :], self.omap, self.clearance,
             tolerance_m=self.tol, turn_radius_m=self.lim.turn_radius_m, body_radius_m=self.lim.half_width_m,
-            hard_clearance_m=self.hard_clearance,
+            hard_clearance_m=self.hard_clearance, prefer_ratio=self.prefer_ratio,
         )  # fmt: skip
         if res.ok:
             self.n_replans += 1
@@ -504,6 +506,7 @@ def make_navigator(
     limits: WalkerLimits | None = None,
     omap: ObstacleMap | None = None,
     hard_margin_m: float | None = None,
+    prefer_ratio: float = 1.04,
 ) -> tuple[Navigator | None, PlanResult, ObstacleMap]:
     """Plan a scenario's route and build its Navigator: ``(navigator or None, plan, map)``.
 
@@ -511,7 +514,8 @@ def make_navigator(
     walker's half-width (from its height) plus ``margin_m``; ``v_max`` is the walker's speed. With
     ``hard_margin_m`` (< ``margin_m``) the route may come down to half-width + ``hard_margin_m`` in gaps
     that would otherwise cost a long detour (see :func:`plan_route`), and is walked slowly there. When the
-    plan is not ok (unreachable), the navigator is None and ``plan.message`` says why.
+    plan is not ok (unreachable), the navigator is None and ``plan.message`` says why. ``prefer_ratio``
+    is :func:`plan_route`'s (the preferred, wider route is taken if at most that much longer).
     """
     if scenario.goal is None:
         raise ValueError("make_navigator needs a scenario with a goal")
@@ -524,12 +528,12 @@ def make_navigator(
     plan = plan_route(
         scenario.start.position, math.radians(scenario.start.heading_deg), goal, scenario.waypoints, omap,
         clearance, tolerance_m=scenario.goal.tolerance_m, body_radius_m=lim.half_width_m,
-        turn_radius_m=0.9 * lim.turn_radius_m, hard_clearance_m=hard,
+        turn_radius_m=0.9 * lim.turn_radius_m, hard_clearance_m=hard, prefer_ratio=prefer_ratio,
     )  # fmt: skip
     if not plan.ok:
         return None, plan, omap
     nav = Navigator(
         plan, goal, scenario.goal.tolerance_m, omap, lim, waypoints=scenario.waypoints, clearance_m=clearance,
-        hard_clearance_m=hard,
+        hard_clearance_m=hard, prefer_ratio=prefer_ratio,
     )  # fmt: skip
     return nav, plan, omap

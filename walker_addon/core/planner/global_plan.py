@@ -35,7 +35,8 @@ class PlanResult:
     places, the minimum one). With a hard clearance (``plan_route(hard_clearance_m=...)``) the route may
     come closer than ``clearance_m`` where that saves enough length, never closer than
     ``hard_clearance_m``. ``path_clearance[i]`` is the clearance of ``path[i]`` (capped a little above
-    ``clearance_m``), so the follower can tell the tight stretches.
+    ``clearance_m``), so the follower can tell the tight stretches. ``arcs`` lists the waypoint arcs
+    (``plan_route(waypoint_arc_radius_m=...)``) as ``(first, last, radius_m)``: path indices and radius.
     """
 
     ok: bool
@@ -49,6 +50,7 @@ class PlanResult:
     plan_time_s: float = 0.0
     hard_clearance_m: float = 0.0
     path_clearance: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    arcs: list[tuple[int, int, float]] = field(default_factory=list)
 
 
 @dataclass
@@ -427,6 +429,50 @@ def center_tight_corners(
     return C
 
 
+def waypoint_arc_corner(p0, p1, p2, radius: float, reach: float):
+    """Virtual corner for taking a sharp waypoint corner ``p1`` on an arc of ``radius`` that passes it.
+
+    The arc's centre lies on the inner bisector of the corner, ``radius + reach`` from ``p1``, so the arc
+    passes ``reach`` from the waypoint (inside its tolerance). The route then runs p0 -> tangent -> arc ->
+    tangent -> p2; the two tangents meet at the returned corner ``q`` (None if the geometry does not fit:
+    p0 or p2 inside the circle, or a turn that is not sharp). Filleting ``q`` with ``radius`` gives that arc.
+    """
+    p0, p1, p2 = (np.asarray(x, dtype=float) for x in (p0, p1, p2))
+    u, v = p1 - p0, p2 - p1
+    lu, lv = float(np.hypot(*u)), float(np.hypot(*v))
+    if lu < 1e-6 or lv < 1e-6:
+        return None
+    u, v = u / lu, v / lv
+    s = 1.0 if u[0] * v[1] - u[1] * v[0] > 0 else -1.0
+    b = v - u  # inner bisector
+    nb = float(np.hypot(*b))
+    if nb < 1e-6:
+        return None
+    c = p1 + (radius + reach) * b / nb
+    # tangent directions: from p0 onto the circle with it on the walker's turning side, and from the
+    # circle to p2 (traced backwards from p2, the circle is on the other side)
+    out = []
+    for p, sg in ((p0, -s), (p2, s)):
+        w = c - p
+        D = float(np.hypot(*w))
+        if D <= radius * 1.05:
+            return None
+        a = sg * math.asin(radius / D)
+        ca, sa = math.cos(a), math.sin(a)
+        out.append(np.array([w[0] * ca - w[1] * sa, w[0] * sa + w[1] * ca]) / D)
+    d0, d2 = out
+    # q = p0 + t0 d0 = p2 + t2 d2
+    den = d0[0] * (-d2[1]) - d0[1] * (-d2[0])
+    if abs(den) < 1e-9:
+        return None
+    r = p2 - p0
+    t0 = (r[0] * (-d2[1]) - r[1] * (-d2[0])) / den
+    t2 = (d0[0] * r[1] - d0[1] * r[0]) / den
+    if t0 <= 0.0 or t2 <= 0.0:
+        return None
+    return p0 + t0 * d0
+
+
 def smooth_polyline(
     omap: ObstacleMap,
     corners: np.ndarray,
@@ -435,23 +481,77 @@ def smooth_polyline(
     spacing_m: float,
     protect: Sequence[int] = (),
     protect_cut_m: float = 0.2,
+    arc_radius_m: float = 0.0,
+    arcs_out: list | None = None,
 ) -> np.ndarray:
     """Fillet the interior corners of ``corners`` ``(k, 2)`` with arcs of radius <= ``turn_radius_m``.
 
     Each fillet is checked against the map: its points must keep the clearance of the unsmoothed corner
     (at most ``clearance_m``); otherwise the radius is halved (down to no fillet). Corners listed in
     ``protect`` (waypoints) are cut by at most ``protect_cut_m``. Returns a dense ``(m, 2)`` polyline.
+
+    With ``arc_radius_m > 0`` a waypoint corner too sharp for a fillet of at least that radius within
+    ``protect_cut_m`` is taken on an arc of ``arc_radius_m`` (the walker's tightest slow arc) that passes
+    ``protect_cut_m`` from the waypoint on the inside (:func:`waypoint_arc_corner`): the corner is moved
+    to where the arc's tangents meet, if the new legs keep the clearance, and filleted with exactly that
+    radius (not halved; if the arc does not fit, the corner stays as it was). ``arcs_out`` (a list)
+    receives ``(first, last, radius)`` path indices of each such arc.
     """
     k = len(corners)
     if k < 2:
         return corners.copy()
+    corners = np.array(corners, dtype=float)
+    forced: dict[int, tuple[np.ndarray, float]] = {}  # corner -> (the waypoint, tangent length of its arc)
+    if arc_radius_m > 0.0:
+        for i in protect:
+            if not 0 < i < k - 1:
+                continue
+            p0, p1, p2 = corners[i - 1].copy(), corners[i].copy(), corners[i + 1].copy()
+            u, v = p1 - p0, p2 - p1
+            lu, lv = float(np.hypot(*u)), float(np.hypot(*v))
+            if lu < 1e-6 or lv < 1e-6:
+                continue
+            th = abs(math.atan2(u[0] * v[1] - u[1] * v[0], float(np.dot(u, v))))
+            if (
+                th < 1e-3
+                or protect_cut_m / max(1.0 / math.cos(min(th / 2, 1.55)) - 1.0, 1e-9) >= arc_radius_m
+            ):
+                continue  # a fillet of at least the arc radius fits within the cut: the usual way
+            q = waypoint_arc_corner(p0, p1, p2, arc_radius_m, protect_cut_m)
+            if q is None:
+                continue
+            need = min(
+                clearance_m,
+                float(_polyline_clearance(
+                    omap, np.vstack([_sample_segment(p0, p1, spacing_m), _sample_segment(p1, p2, spacing_m)]),
+                    clearance_m + 0.1,
+                ).min()),
+            ) - 1e-6  # fmt: skip
+            if omap.segment_min_distance(p0, q, need) < need or omap.segment_min_distance(q, p2, need) < need:
+                continue
+            # the arc's tangent points must lie on the new legs (the virtual corner of a very sharp turn
+            # lies far out): each leg gives the arc what it needs and the neighbouring corner the rest
+            f = _fillet(p0, q, p2, arc_radius_m, math.inf, math.inf)
+            if f is None:
+                continue
+            t_need = float(np.hypot(*(q - f[0])))
+            l_in, l_out = float(np.hypot(*(q - p0))), float(np.hypot(*(p2 - q)))
+            if t_need > l_in - 0.05 or t_need > l_out - 0.05:
+                continue
+            corners[i] = q
+            forced[i] = (p1, t_need)
     seg_len = np.hypot(*(np.diff(corners, axis=0).T))
-    # how much of each segment a fillet at either end may use
     avail_in = np.zeros(k)
     avail_out = np.zeros(k)
     for i in range(1, k - 1):
         avail_in[i] = seg_len[i - 1] * (1.0 if i - 1 == 0 else 0.5)
         avail_out[i] = seg_len[i] * (1.0 if i + 1 == k - 1 else 0.5)
+    for i, (_, t_need) in forced.items():
+        avail_in[i] = avail_out[i] = t_need + 1e-6
+        if i - 1 > 0:
+            avail_out[i - 1] = seg_len[i - 1] - t_need
+        if i + 1 < k - 1:
+            avail_in[i + 1] = seg_len[i] - t_need
     fillets: list = [None] * k
     for i in range(1, k - 1):
         p0, p1, p2 = corners[i - 1], corners[i], corners[i + 1]
@@ -459,6 +559,27 @@ def smooth_polyline(
             [_sample_segment(p0 + 0.5 * (p1 - p0), p1, spacing_m), _sample_segment(p1, p2, spacing_m)]
         )
         need = min(clearance_m, float(_polyline_clearance(omap, local, clearance_m + 0.1).min())) - 1e-6
+        if i in forced:
+            # the waypoint arc: exactly the arc radius, its apex within the cut of the waypoint, or no arc
+            f = _fillet(p0, p1, p2, arc_radius_m, avail_in[i], avail_out[i])
+            ok = f is not None and abs(f[3] - arc_radius_m) < 1e-6
+            if ok:
+                ts, te, c, Re, a0, dth = f
+                arc = _arc_points(c, Re, a0, dth, 0.25 * spacing_m)
+                wp = forced[i][0]
+                ok = (
+                    float(np.hypot(arc[:, 0] - wp[0], arc[:, 1] - wp[1]).min()) <= protect_cut_m + 0.01
+                    and float(omap.clearance(arc, max_r=clearance_m + 0.1).min()) >= need
+                )
+            if ok:
+                fillets[i] = f
+                continue
+            # does not fit: back to the waypoint corner itself, filleted the usual way
+            corners[i] = forced.pop(i)[0]
+            p1 = corners[i]
+            seg_len = np.hypot(*(np.diff(corners, axis=0).T))
+            avail_in[i] = seg_len[i - 1] * (1.0 if i - 1 == 0 else 0.5)
+            avail_out[i] = seg_len[i] * (1.0 if i + 1 == k - 1 else 0.5)
         R = turn_radius_m
         for _ in range(6):
             f = _fillet(p0, p1, p2, R, avail_in[i], avail_out[i])
@@ -485,6 +606,9 @@ def smooth_polyline(
         if f is not None:
             ts, te, c, Re, a0, dth = f
             arc = _arc_points(c, Re, a0, dth, spacing_m)
+            if i in forced and arcs_out is not None:
+                n0 = sum(len(o) for o in out)
+                arcs_out.append((n0, n0 + len(arc) - 1, float(Re)))
             out.append(arc[:-1])
             cur = te
         else:
@@ -510,6 +634,7 @@ def plan_route(
     max_steps: int = 200_000,
     hard_clearance_m: float | None = None,
     tight_weight: float = 0.5,
+    waypoint_arc_radius_m: float = 0.0,
 ) -> PlanResult:
     """Plan start -> waypoints (in order) -> goal on the map inflated by ``clearance_m``.
 
@@ -533,6 +658,10 @@ def plan_route(
             ``clearance_m`` (weighted by depth: 1 at the hard clearance, 0 at the comfortable one). So it
             squeezes through a gap narrower than the comfortable clearance only when the detour around
             it is longer than that penalty, and keeps the comfortable clearance everywhere else.
+        waypoint_arc_radius_m: the tightest arc the walker takes slowly (0 = none). A waypoint corner too
+            sharp for a fillet of that radius within 0.4 x tolerance of the waypoint is taken on an arc of
+            exactly that radius passing 0.4 x tolerance inside the waypoint, instead of a sharp corner
+            (which the walker would take by stopping and turning on the spot); see ``PlanResult.arcs``.
 
     A start inside the margin (but outside every footprint) is allowed: segments leaving it only need to
     keep the start's own clearance. Unreachable cases return ``ok=False``, ``status="unreachable"`` and a
@@ -632,9 +761,11 @@ def plan_route(
     C, marks, r = chosen
     if tight and r == clearance_m:
         C = center_tight_corners(omap, C, r_lo, clearance_m, fixed=marks)
+    arcs: list[tuple[int, int, float]] = []
     path = smooth_polyline(
-        omap, C, r, turn_radius_m, spacing_m, protect=marks[:-1], protect_cut_m=0.4 * tolerance_m
-    )
+        omap, C, r, turn_radius_m, spacing_m, protect=marks[:-1], protect_cut_m=0.4 * tolerance_m,
+        arc_radius_m=waypoint_arc_radius_m, arcs_out=arcs,
+    )  # fmt: skip
     tidx = []
     lo = 0
     for t in targets:
@@ -644,7 +775,7 @@ def plan_route(
     tidx[-1] = len(path) - 1
     pc = omap.clearance(path, max_r=r + 0.05)
     return PlanResult(
-        True, "ok", "ok", path, _length(path), C, tidx, r, time.perf_counter() - t0, r_lo, pc
+        True, "ok", "ok", path, _length(path), C, tidx, r, time.perf_counter() - t0, r_lo, pc, arcs
     )  # fmt: skip
 
 

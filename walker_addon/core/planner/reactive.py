@@ -35,6 +35,10 @@ TIGHT_SPEED = 0.6  # m/s: a stretch of the route closer to obstacles than the co
 TIGHT_PAD_M = 0.5  # ... and this much of the route before and after it
 TIGHT_LOOK_M = 1.0  # within this much of a tight stretch the steering target lies closer:
 TIGHT_LOOKAHEAD = (0.6, 0.5)  # lookahead = a + b * speed (m; elsewhere 0.6 + 0.5 * speed)
+ARC_LOOKAHEAD = 1.6  # on a tight arc of the route the lookahead is this many times the arc's radius (< 2)
+ARC_TIP_EXTRA = math.radians(
+    30.0
+)  # ... and the target may be this much further aside before turning on the spot
 
 
 @dataclass(frozen=True)
@@ -47,13 +51,18 @@ class WalkerLimits:
     yaw_rate_walk_max: float = 0.8
     yaw_rate_turn_max: float = 1.6  # turning on the spot (the gait bounds it to 180 deg in 4 step turns)
     half_width_m: float = 0.25
+    # a tight arc of the route (a sharp waypoint corner, PlanResult.arcs) is walked slowly with yaw rate up
+    # to yaw_rate_arc_max and radius down to arc_radius_m, instead of stopping and turning on the spot
+    arc_radius_m: float = 0.35
+    yaw_rate_arc_max: float = 0.9
 
 
 @dataclass(frozen=True)
 class NavCommand:
     """One control command: forward speed (m/s, >= 0), yaw rate (rad/s, + = left), mode, done flag.
 
-    ``mode`` is one of "walk", "turn" (target outside the field of view: gentle turn while walking),
+    ``mode`` is one of "walk", "arc" (a tight arc of the route, walked slowly: a sharp waypoint corner),
+    "turn" (target outside the field of view: gentle turn while walking),
     "turn_in_place", "avoid", "stop" (no route), "done".
     """
 
@@ -127,6 +136,8 @@ class Navigator:
         self.heading_blend = float(heading_blend_rate)
         self.heading_est: float | None = None
         self.w_cmd = 0.0
+        self._r_turn = self.lim.turn_radius_m  # turning radius and yaw rate allowed now (tighter on an arc)
+        self._w_max = self.lim.yaw_rate_walk_max
         self._set_plan(plan)
 
     # -- route bookkeeping ------------------------------------------------------------------------------
@@ -149,13 +160,28 @@ class Navigator:
             self.v_curve = self._corner_speeds(turn, ds)
             self.tight = self._tight_mask(plan)
             self.v_curve[self.tight] = np.minimum(self.v_curve[self.tight], self.tight_speed)
+            self.arc_r = np.zeros(n)
+            for i0, i1, r in getattr(plan, "arcs", []):
+                self.arc_r[i0 : i1 + 1] = r
+                self.v_curve[i0 : i1 + 1] = np.minimum(self.v_curve[i0 : i1 + 1], self._arc_speed(r))
         else:
             self.seg_len = np.zeros(0)
             self.s = np.zeros(max(n, 1))
             self.kappa = np.zeros(max(n, 1))
             self.v_curve = np.full(max(n, 1), self.lim.v_max)
             self.tight = np.zeros(max(n, 1), dtype=bool)
+            self.arc_r = np.zeros(max(n, 1))
         self.spacing = float(np.median(self.seg_len)) if len(self.seg_len) else 0.15
+
+    def _arc_speed(self, r: float) -> float:
+        """Speed (m/s) at which a tight arc of radius ``r`` is walked: the arc yaw rate at that radius."""
+        return min(SHARP_CURVE_SPEED, self.lim.yaw_rate_arc_max * max(r, self.lim.arc_radius_m))
+
+    def _arc_ahead(self, dist: float) -> float:
+        """Radius (m) of a tight arc of the route within ``dist`` ahead of the walker, else 0."""
+        hi = min(len(self.arc_r), self.idx + int(dist / max(self.spacing, 1e-3)) + 2)
+        w = self.arc_r[self.idx : hi]
+        return float(w.max()) if len(w) else 0.0
 
     def _tight_mask(self, plan: PlanResult) -> np.ndarray:
         """Route samples on (or within ``TIGHT_PAD_M`` of) a stretch closer than the plan's clearance."""
@@ -263,6 +289,7 @@ class Navigator:
             p, heading, self.goal, self.waypoints[self.next_wp :], self.omap, self.clearance,
             tolerance_m=self.tol, turn_radius_m=self.lim.turn_radius_m, body_radius_m=self.lim.half_width_m,
             hard_clearance_m=self.hard_clearance, prefer_ratio=self.prefer_ratio,
+            waypoint_arc_radius_m=self.lim.arc_radius_m,
         )  # fmt: skip
         if res.ok:
             self.n_replans += 1
@@ -349,6 +376,7 @@ class Navigator:
         p = np.array([x, y], dtype=float)
         v_now = max(0.0, float(speed_now))
         heading_rad = self._steering_heading(heading_rad, dt)
+        self._r_turn, self._w_max = lim.turn_radius_m, lim.yaw_rate_walk_max
 
         while (
             self.next_wp < len(self.waypoints) and np.hypot(*(self.waypoints[self.next_wp] - p)) <= self.tol
@@ -376,6 +404,14 @@ class Navigator:
                 self._project(p)
 
         look = self._lookahead_distance(v_now)
+        # a tight arc ahead (a sharp waypoint corner): steered on a short lookahead (ARC_LOOKAHEAD x the
+        # arc's radius: the target then lies ~50 deg off the heading on the arc, pure pursuit's curvature is
+        # the arc's) with the arc's yaw rate, at the arc's speed
+        r_arc = self._arc_ahead(look)
+        if r_arc > 0.0:
+            look = min(look, ARC_LOOKAHEAD * r_arc)
+        self._r_turn = r_arc if r_arc > 0.0 else lim.turn_radius_m
+        self._w_max = lim.yaw_rate_arc_max if r_arc > 0.0 else lim.yaw_rate_walk_max
         target, at_end = self._lookahead_point(look)
         if self.next_wp >= len(self.waypoints):
             remaining = (
@@ -429,17 +465,21 @@ class Navigator:
                 phi_avoid = max(phi, left) if self.avoid_side > 0 else min(phi, right)
 
         # ---- turning on the spot (targets beside / behind; or an obstacle too close to walk around)
-        R = lim.turn_radius_m
+        R = self._r_turn
         avoiding = self.avoid_side != 0
+        on_arc = r_arc > 0.0 and not avoiding
         phi_e = phi_avoid if avoiding else phi
-        inside_circle = rel[0] ** 2 + (abs(rel[1]) - R) ** 2 < R**2 and dist_t > 0.05 and not avoiding
-        if not self.tip and (abs(phi_e) > self.tip_enter or (inside_circle and abs(phi_e) > self.fov)):
+        inside_circle = (
+            rel[0] ** 2 + (abs(rel[1]) - R) ** 2 < R**2 and dist_t > 0.05 and not avoiding and not on_arc
+        )
+        tip_enter = self.tip_enter + (ARC_TIP_EXTRA if on_arc else 0.0)
+        if not self.tip and (abs(phi_e) > tip_enter or (inside_circle and abs(phi_e) > self.fov)):
             self.tip = True
         if self.tip and abs(phi_e) < self.tip_exit:
             self.tip = False
         if self.tip:
             if self.v_cmd > 0.0 or v_now > 0.05:  # first slow down (at the acceleration limit), turning
-                w = math.copysign(min(lim.yaw_rate_walk_max, v_now / R), phi_e)
+                w = math.copysign(min(self._w_max, v_now / R), phi_e)
                 return self._out(0.0, w, "avoid" if avoiding else "turn", dt, v_now)
             w = math.copysign(min(lim.yaw_rate_turn_max, 2.5 * abs(phi_e)), phi_e)
             return self._out(0.0, w, "turn_in_place", dt, v_now)
@@ -450,8 +490,8 @@ class Navigator:
         if remaining < 1e8:
             stop_d = max(0.0, remaining - 0.5 * self.tol)
             v_des = min(v_des, max(0.15, math.sqrt(2.0 * 0.7 * lim.accel * stop_d)))
-        mode = "walk"
-        if abs(phi_e) > self.fov:
+        mode = "arc" if on_arc else "walk"
+        if abs(phi_e) > self.fov and not on_arc:
             mode = "turn"
             v_des = min(v_des, max(0.35, lim.v_max * math.cos(abs(phi_e))))
         if avoiding:
@@ -459,7 +499,7 @@ class Navigator:
             v_des = min(v_des, 0.6)
 
         # ---- yaw rate
-        w_lim = min(lim.yaw_rate_walk_max, v_now / R)
+        w_lim = min(self._w_max, v_now / R)
         if mode == "avoid":
             w = max(-w_lim, min(w_lim, 2.0 * max(v_now, 0.1) * phi_avoid))
         elif mode == "turn":
@@ -481,10 +521,8 @@ class Navigator:
             v = max(0.0, base - dv) if dt > 0 else 0.0
         self.v_cmd = v
         if mode != "turn_in_place":
-            w = max(
-                -min(lim.yaw_rate_walk_max, v_now / lim.turn_radius_m),
-                min(min(lim.yaw_rate_walk_max, v_now / lim.turn_radius_m), w),
-            )
+            w_max = min(self._w_max, v_now / self._r_turn)
+            w = max(-w_max, min(w_max, w))
         self.w_cmd = float(w)
         return NavCommand(float(v), float(w), mode, mode == "done")
 
@@ -529,6 +567,7 @@ def make_navigator(
         scenario.start.position, math.radians(scenario.start.heading_deg), goal, scenario.waypoints, omap,
         clearance, tolerance_m=scenario.goal.tolerance_m, body_radius_m=lim.half_width_m,
         turn_radius_m=0.9 * lim.turn_radius_m, hard_clearance_m=hard, prefer_ratio=prefer_ratio,
+        waypoint_arc_radius_m=lim.arc_radius_m,
     )  # fmt: skip
     if not plan.ok:
         return None, plan, omap

@@ -490,18 +490,21 @@ def smooth_polyline(
     (at most ``clearance_m``); otherwise the radius is halved (down to no fillet). Corners listed in
     ``protect`` (waypoints) are cut by at most ``protect_cut_m``. Returns a dense ``(m, 2)`` polyline.
 
-    With ``arc_radius_m > 0`` a waypoint corner too sharp for a fillet of at least that radius within
-    ``protect_cut_m`` is taken on an arc of ``arc_radius_m`` (the walker's tightest slow arc) that passes
-    ``protect_cut_m`` from the waypoint on the inside (:func:`waypoint_arc_corner`): the corner is moved
-    to where the arc's tangents meet, if the new legs keep the clearance, and filleted with exactly that
-    radius (not halved; if the arc does not fit, the corner stays as it was). ``arcs_out`` (a list)
-    receives ``(first, last, radius)`` path indices of each such arc.
+    With ``arc_radius_m > 0`` a waypoint corner too sharp for a fillet of ``turn_radius_m`` within
+    ``protect_cut_m`` is a tight arc, walked slowly: the fillet within the cut if its radius is at least
+    ``arc_radius_m`` (the walker's tightest slow arc), else an arc of ``arc_radius_m`` that passes
+    ``protect_cut_m`` from the waypoint on the inside (:func:`waypoint_arc_corner`: the corner is moved
+    to where the arc's tangents meet, if the new legs keep the clearance). Either is filleted with exactly
+    that radius (not halved; if it does not fit, the corner is filleted the usual way). ``arcs_out`` (a
+    list) receives ``(first, last, radius)`` path indices of each such arc.
     """
     k = len(corners)
     if k < 2:
         return corners.copy()
     corners = np.array(corners, dtype=float)
-    forced: dict[int, tuple[np.ndarray, float]] = {}  # corner -> (the waypoint, tangent length of its arc)
+    forced: dict[
+        int, tuple[np.ndarray, float, float]
+    ] = {}  # corner -> (waypoint, arc's tangent length, radius)
     if arc_radius_m > 0.0:
         for i in protect:
             if not 0 < i < k - 1:
@@ -512,12 +515,15 @@ def smooth_polyline(
             if lu < 1e-6 or lv < 1e-6:
                 continue
             th = abs(math.atan2(u[0] * v[1] - u[1] * v[0], float(np.dot(u, v))))
-            if (
-                th < 1e-3
-                or protect_cut_m / max(1.0 / math.cos(min(th / 2, 1.55)) - 1.0, 1e-9) >= arc_radius_m
-            ):
-                continue  # a fillet of at least the arc radius fits within the cut: the usual way
-            q = waypoint_arc_corner(p0, p1, p2, arc_radius_m, protect_cut_m)
+            if th < 1e-3:
+                continue
+            r_cut = protect_cut_m / max(1.0 / math.cos(min(th / 2, 1.55)) - 1.0, 1e-9)
+            if r_cut >= turn_radius_m:
+                continue  # a fillet of the comfortable turning radius fits within the cut: the usual way
+            # the fillet within the cut (if not tighter than the arc radius), else the arc radius with the
+            # corner moved so that the arc still passes within the cut
+            rad = max(arc_radius_m, r_cut)
+            q = p1 if r_cut >= arc_radius_m else waypoint_arc_corner(p0, p1, p2, rad, protect_cut_m)
             if q is None:
                 continue
             need = min(
@@ -531,7 +537,7 @@ def smooth_polyline(
                 continue
             # the arc's tangent points must lie on the new legs (the virtual corner of a very sharp turn
             # lies far out): each leg gives the arc what it needs and the neighbouring corner the rest
-            f = _fillet(p0, q, p2, arc_radius_m, math.inf, math.inf)
+            f = _fillet(p0, q, p2, rad, math.inf, math.inf)
             if f is None:
                 continue
             t_need = float(np.hypot(*(q - f[0])))
@@ -539,14 +545,14 @@ def smooth_polyline(
             if t_need > l_in - 0.05 or t_need > l_out - 0.05:
                 continue
             corners[i] = q
-            forced[i] = (p1, t_need)
+            forced[i] = (p1, t_need, rad)
     seg_len = np.hypot(*(np.diff(corners, axis=0).T))
     avail_in = np.zeros(k)
     avail_out = np.zeros(k)
     for i in range(1, k - 1):
         avail_in[i] = seg_len[i - 1] * (1.0 if i - 1 == 0 else 0.5)
         avail_out[i] = seg_len[i] * (1.0 if i + 1 == k - 1 else 0.5)
-    for i, (_, t_need) in forced.items():
+    for i, (_, t_need, _) in forced.items():
         avail_in[i] = avail_out[i] = t_need + 1e-6
         if i - 1 > 0:
             avail_out[i - 1] = seg_len[i - 1] - t_need
@@ -561,8 +567,9 @@ def smooth_polyline(
         need = min(clearance_m, float(_polyline_clearance(omap, local, clearance_m + 0.1).min())) - 1e-6
         if i in forced:
             # the waypoint arc: exactly the arc radius, its apex within the cut of the waypoint, or no arc
-            f = _fillet(p0, p1, p2, arc_radius_m, avail_in[i], avail_out[i])
-            ok = f is not None and abs(f[3] - arc_radius_m) < 1e-6
+            rad = forced[i][2]
+            f = _fillet(p0, p1, p2, rad, avail_in[i], avail_out[i])
+            ok = f is not None and abs(f[3] - rad) < 1e-6
             if ok:
                 ts, te, c, Re, a0, dth = f
                 arc = _arc_points(c, Re, a0, dth, 0.25 * spacing_m)

@@ -393,7 +393,9 @@ def test_enclosed_goal_among_many_obstacles_is_fast():
 # the reactive layer
 
 
-def _unicycle_run(nav: Navigator, omap: ObstacleMap, pose, lim: WalkerLimits, t_max=40.0, dt=0.05, lag=0.25):
+def _unicycle_run(
+    nav: Navigator, omap: ObstacleMap, pose, lim: WalkerLimits, t_max=40.0, dt=0.05, lag=0.25, arcs=False
+):
     x, y, th = pose
     v = w = 0.0
     log = []
@@ -407,6 +409,8 @@ def _unicycle_run(nav: Navigator, omap: ObstacleMap, pose, lim: WalkerLimits, t_
         v = min(lim.v_max, max(0.0, v + a * dt))
         w += (cmd.yaw_rate_rps - w) * min(1.0, dt / lag)
         wm = lim.yaw_rate_turn_max if v < 0.05 else min(lim.yaw_rate_walk_max, v / lim.turn_radius_m) * 1.05
+        if arcs and v >= 0.05:  # the gait also walks tight arcs slowly
+            wm = max(wm, min(lim.yaw_rate_arc_max, v / lim.arc_radius_m) * 1.05)
         w = max(-wm, min(wm, w))
         x += v * math.cos(th) * dt
         y += v * math.sin(th) * dt
@@ -732,3 +736,35 @@ def test_centering_moves_a_corner_away_from_the_side_it_hugs():
     assert after > before + 0.02
     assert np.allclose(C2[[0, 2]], C[[0, 2]])  # the ends stay
     assert np.allclose(center_tight_corners(omap, C, 0.35, 0.45, fixed=[1]), C)
+
+
+def test_sharp_waypoint_corners_are_taken_on_tight_arcs_without_turning_on_the_spot():
+    """A 135-160 deg bend at a waypoint: the route rounds it on a tight arc inside the tolerance, and the
+    walker follows that arc slowly instead of stopping and turning on the spot (the nav suite's
+    waypoints_1: start (0, 0), goal (6, 0), a cylinder at (3, 0), waypoints (3, 3) then (3, -3))."""
+    from walker_addon.core.planner.suite import shortest_length
+
+    lim = WalkerLimits(turn_radius_m=1.5, yaw_rate_walk_max=0.6)
+    omap = ObstacleMap([CylinderObstacle((3.0, 0.0), 0.5, 1.0)])
+    wps, goal, tol = [(3.0, 3.0), (3.0, -3.0)], (6.0, 0.0), 0.5
+    res = plan_route((0, 0), 0.0, goal, wps, omap, 0.45, tolerance_m=tol, turn_radius_m=1.35,
+                     waypoint_arc_radius_m=lim.arc_radius_m)  # fmt: skip
+    assert res.ok and len(res.arcs) == 2
+    for (i0, i1, r), w in zip(res.arcs, wps, strict=True):
+        assert lim.arc_radius_m - 1e-6 <= r < lim.turn_radius_m
+        arc = res.path[i0 : i1 + 1]
+        # the arc passes the waypoint inside its tolerance (0.4 x tolerance, on the inside of the bend)
+        assert np.hypot(*(arc - np.array(w)).T).min() <= 0.4 * tol + 0.02
+    assert omap.clearance(res.path, 1.0).min() >= 0.45 - 1e-6
+    nav = Navigator(res, goal, tol, omap, lim, waypoints=wps, clearance_m=0.45)
+    log, end = _unicycle_run(nav, omap, (0.0, 0.0, math.pi / 4), lim, t_max=60.0, arcs=True)
+    assert log[-1][2].done and nav.next_wp == 2
+    assert not any(c.mode == "turn_in_place" for _, _, c in log)
+    assert sum(1 for _, _, c in log if c.mode == "arc") > 20
+    # the arcs are walked slowly, at the arc's yaw rate at most
+    for _, v_now, c in log:
+        if c.mode == "arc":
+            assert abs(c.yaw_rate_rps) <= min(lim.yaw_rate_arc_max, v_now / lim.arc_radius_m) + 1e-9
+    # and the whole walk stays short: the route it follows is about the shortest through the waypoints
+    best = shortest_length((0, 0), goal, wps, omap, lim.half_width_m)
+    assert res.length_m <= 1.0 * best

@@ -1,8 +1,9 @@
 """Walking tests (issue 2, section 5): straight walks, sizes, turning, curves, start and stop.
 
 Straight walks are asserted at 0.6/1.0/1.4 m/s for 1.5 and 1.9 m characters and two seeds (another seed starts
-the body drifting and the arms off their pose): within 10 % of the commanded speed at 0.6 and 1.0 m/s; at 1.4 m/s
-the walker tops out near 1.1 m/s, so there the floor is today's figure (0.76-0.78) - see the walking issue's notes.
+the body drifting and the arms off their pose): within 5 % of the commanded speed at 0.6 and 1.0 m/s; at 1.4 m/s
+the 1.9 m character at least 0.8 of it and the 1.5 m one (for which the angular-momentum correction is off at
+that speed) at least 0.72 - today's figures, short of the issue's 10 %; see the walking issue's notes.
 """
 
 from __future__ import annotations
@@ -48,9 +49,9 @@ def test_straight_walk_60s(speed, height, seed):
     n = len(yaw) // 60 * 60
     assert np.abs(yaw[:n].reshape(-1, 60).mean(axis=1)).max() < 5.0
     if speed <= 1.0:
-        assert abs(s["mean_speed_mps"] - speed) <= 0.1 * speed, s["mean_speed_mps"]
-    else:  # above ~1.1 m/s the walker falls short (see the notes)
-        assert s["mean_speed_mps"] >= 0.72 * speed, s["mean_speed_mps"]
+        assert abs(s["mean_speed_mps"] - speed) <= 0.05 * speed, s["mean_speed_mps"]
+    else:  # at 1.4 m/s the walker falls short (see the notes)
+        assert s["mean_speed_mps"] >= (0.8 if height >= 1.9 else 0.72) * speed, s["mean_speed_mps"]
     assert s["gait"]["flight_pct"] < 6.0, s["gait"]  # walking, not hopping: a foot is almost always down
 
 
@@ -69,7 +70,7 @@ def test_walk_is_human_in_its_timing_and_joint_curves():
     res = _walk(1.0, seconds=30.0)
     g = res.summary["gait"]
     assert 50.0 <= g["stance_pct"] <= 68.0, g
-    assert g["hip_r"] >= 0.9 and g["knee_r"] >= 0.7 and g["ankle_r"] >= 0.3, g
+    assert g["hip_r"] >= 0.9 and g["knee_r"] >= 0.88 and g["ankle_r"] >= 0.3, g
     assert g["peak_swing_knee_flexion_deg"] >= 45.0, g
     assert 80.0 <= g["cadence_spm"] <= 130.0, g
 

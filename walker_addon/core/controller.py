@@ -13,7 +13,9 @@ ankle presses (SPEC.md: the paper had no balance feedback; this is what the prod
   (Englsberger et al. 2015). Each tick the centre of pressure that brings the *measured* capture point to the
   plan's end-of-step value is computed, clipped to the sole and produced by the stance ankle as a torque set
   point (ankle strategy); what the sole cannot do, the next footstep does (stepping strategy), and the rest
-  of the plan moves with it.
+  of the plan moves with it. In steady straight walking the measured capture point is corrected for the whole
+  body's angular momentum still to come before touch-down (the swing leg slowing down), which the pendulum
+  leaves out (:meth:`WalkController._angmom_ahead`).
 - The legs' joint angles are the paper's analytic IK (:mod:`walker_addon.core.ik`): the stance leg holds the
   pelvis at its height and upright attitude over the real position of the body (the trunk is kept upright
   through the stance hip, as in SIMBICON), the swing leg carries the foot along its path through the swing's
@@ -91,6 +93,20 @@ ADAPT_YAW_MAX = 0.1  # rad/s: walking straighter than this counts as straight
 # length), and this many m/s
 PLAN_SPEED_CAP_FR = 0.5
 PLAN_SPEED_CAP_MPS = 1.42
+# The swing leg's angular momentum about the centre of mass (see _angmom_ahead): the share of what is still to come
+# before touch-down fed into the capture point. It is used in steady straight walking (straight, at the speed set
+# point, for FF_STEADY_S; fading in and out at FF_RATE per second) and fades in over walking speeds (in
+# sqrt(g x leg length)) from FF_VHAT0 to FF_VHAT0 + 0.1 and out from FF_VHAT1 - 0.05 to FF_VHAT1. Outside that
+# envelope it cost more than it gave (measured: slower, it bent the knee at landing; faster, the smallest
+# characters fell; in manoeuvres, the navigation suite fell more often). Then the share of each touch-down's
+# measurement learnt, and the forward speed (m/s) below which nothing is learnt.
+ANGMOM_FF = 1.0
+FF_STEADY_S = 2.0
+FF_RATE = 1.0
+FF_VHAT0 = 0.2
+FF_VHAT1 = 0.5
+ANGMOM_RATE = 0.3
+ANGMOM_LEARN_MPS = 0.3
 PELVIS_DROP = 0.012  # body heights: the pelvis at mid-stance sits this far below the straight legs' reach
 
 
@@ -112,6 +128,11 @@ class Measured:
     contact: dict[str, bool]
     joint_q: dict[str, float]  # ankle joint angles (qpos convention) by joint name
     joint_qd: dict[str, float]
+    angmom: tuple[float, float, float] = (
+        0.0,
+        0.0,
+        0.0,
+    )  # whole body's angular momentum about its centre of mass
 
 
 @dataclass
@@ -212,6 +233,14 @@ class WalkController:
         self.scale_now = 1.0  # the scale in use: follows speed_scale on straight walks, 1 in turns
         self._td_com: tuple[float, float, float] | None = None
         self._xi_cache = None
+        # learnt: the body's pitch angular momentum (about the sideways axis) just before touch-down, over mass x
+        # forward speed x height (about 0.1 at every speed)
+        self.l_end_norm = 0.0
+        self.ff_now = 0.0  # the angular-momentum correction in use: 1 in steady straight walking, else 0
+        self.steady_s = 0.0
+        self._last_cmd_speed = 0.0
+        self._l_pitch = 0.0
+        self._v_fwd = 0.0
 
     # ------------------------------------------------------------------------------------------------
     def _feet_centre(self) -> tuple[float, float]:
@@ -364,6 +393,15 @@ class WalkController:
         straight = abs(cmd.yaw_rate_rps) < ADAPT_YAW_MAX and tel.phase == "walk"
         k_want = self.speed_scale if straight else 1.0
         self.scale_now += max(-SCALE_RATE * dt, min(SCALE_RATE * dt, k_want - self.scale_now))
+        steady = (
+            straight
+            and abs(want - self.speed) < 0.05
+            and abs(cmd.speed_mps - self._last_cmd_speed) < 0.01 * dt
+        )
+        self._last_cmd_speed = cmd.speed_mps
+        self.steady_s = self.steady_s + dt if steady else 0.0
+        ff_want = 1.0 if self.steady_s >= FF_STEADY_S else 0.0
+        self.ff_now += max(-FF_RATE * dt, min(FF_RATE * dt, ff_want - self.ff_now))
         plan = step_plan(self.speed * self.scale_now, self.L, self.length_scale)
         if self._on_spot():
             plan = replace(
@@ -518,6 +556,7 @@ class WalkController:
         rem = T - tel.step_time
         w = self.omega
         xi_m = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)  # the measured capture point
+        xi_m = self._angmom_ahead(m, st, xi_m)
         xi_now = xi_m
         # the stance foot's centre of pressure rolls from heel to toe; the capture-point law shifts that roll
         h, t = st.heel_toe()
@@ -558,6 +597,34 @@ class WalkController:
             self._plan_shift = (dx, dy)
             self._keep_feet_apart(nominal, st, tel.stance)
         return zmp
+
+    def _angmom_ahead(self, m: Measured, st: Foot, xi: tuple[float, float]) -> tuple[float, float]:
+        """The capture point corrected for the angular momentum still to come before touch-down.
+
+        About the centre of mass, the ground's horizontal force is F = m g (c - p) / z - dL/dt / z (pitch
+        momentum L about the sideways axis; the pendulum model keeps only the first term). Late in each step the
+        swing leg slows down ahead of its landing and L rises by some 25 N*m*s at 1.3 m/s, which the ground
+        pays for with a braking force: the capture point then lands ~15 cm short of the pendulum's prediction.
+        The change still to come, (L at touch-down) - (L now), moves the capture point by -(that) / (m z omega)
+        along the walking direction. L at touch-down is learnt from the measured touch-downs (per mass x speed x
+        height, so it follows speed changes at once)."""
+        cy, sy = math.cos(st.yaw), math.sin(st.yaw)
+        lp = -sy * m.angmom[0] + cy * m.angmom[1]
+        v = max(0.0, cy * m.com_vel[0] + sy * m.com_vel[1])
+        self._l_pitch, self._v_fwd = lp, v
+        if ANGMOM_FF <= 0.0:
+            return xi
+        v_hat = self.speed / math.sqrt(G * self.L)
+        gain = (
+            self.ff_now
+            * ANGMOM_FF
+            * min(1.0, max(0.0, (v_hat - FF_VHAT0) / 0.1), max(0.0, (FF_VHAT1 - v_hat) / 0.05))
+        )
+        l_end = self.l_end_norm * self.b.mass * v * self.b.height
+        d = (
+            -gain * (l_end - lp) * self.omega / (self.b.mass * G)
+        )  # = -(change) / (m z omega), z = g / omega^2
+        return xi[0] + d * cy, xi[1] + d * sy
 
     def _keep_feet_apart(self, f: Foot, st: Foot, stance: str) -> None:  # noqa: D401
         """The swing foot may come close to the stance foot's line but never cross it."""
@@ -609,6 +676,9 @@ class WalkController:
         self.x_r = [m.com[0], m.com[1]]
         self.xi_r = [m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w]
         self.lift.pop(sw, None)
+        if tel.phase == "walk" and self._v_fwd > ANGMOM_LEARN_MPS:
+            seen = self._l_pitch / (self.b.mass * self._v_fwd * self.b.height)
+            self.l_end_norm += ANGMOM_RATE * (seen - self.l_end_norm)
         tel.stance = sw
         tel.step_time = 0.0
         tel.step_index += 1
@@ -735,21 +805,8 @@ class WalkController:
             q[f"knee_{sw}"], q[f"ankle_{sw}_pitch"], q[f"ankle_{sw}_roll"] = a[3], a[4], a[5]
             if swing_u is not None:
                 q[f"ankle_{sw}_pitch"] = self._swing_ankle(a[4], swing_u, z)
-            # stance ankle: centre of pressure where the capture-point law wants it
-            f = self.feet[st]
-            c, s_ = math.cos(f.yaw), math.sin(f.yaw)
-            a3 = m.ankle_pos[st]
-            dx, dy = self.zmp_now[0] - a3[0], self.zmp_now[1] - a3[1]
-            cop_f, cop_l = c * dx + s_ * dy, -s_ * dx + c * dy
-            wgt = self.b.mass * G
-            side = 1.0 if st == "l" else -1.0
-            tau_pitch = -wgt * cop_f  # dorsiflexion moves the pressure to the heel
-            tau_roll = -side * wgt * cop_l  # eversion lifts the outer edge: the pressure moves inwards
-            kp, kv = self.ankle_kp, self.ankle_kv
-            jp, jr = f"ankle_{st}_pitch", f"ankle_{st}_roll"
-            q[jp] = m.joint_q[jp] + (tau_pitch + kv * m.joint_qd[jp]) / kp
-            q[jr] = m.joint_q[jr] + (tau_roll + kv * m.joint_qd[jr]) / kp
-        elif PUSH_OFF > 0.0 and swing_u is not None and swing_u < 0.0:
+            self._stance_ankle(q, m, st, 1.0)
+        if PUSH_OFF > 0.0 and swing_u is not None and swing_u < 0.0:
             # double support, the trailing foot still down: its ankle pushes off (plantarflexion torque)
             jp = f"ankle_{sw}_pitch"
             ramp = min(1.0, tel.step_time / max(1e-3, DS_LIFT * sp.double_support_s))
@@ -757,6 +814,23 @@ class WalkController:
             q[jp] = m.joint_q[jp] + (tau + self.ankle_kv * m.joint_qd[jp]) / self.ankle_kp
         self._last_pelvis = (px, py, pz)
         return q
+
+    def _stance_ankle(self, q: dict[str, float], m: Measured, st: str, load: float) -> None:
+        """Stance ankle as a torque set point: the centre of pressure where the capture-point law wants it,
+        for ``load`` x the body's weight on this sole."""
+        f = self.feet[st]
+        c, s_ = math.cos(f.yaw), math.sin(f.yaw)
+        a3 = m.ankle_pos[st]
+        dx, dy = self.zmp_now[0] - a3[0], self.zmp_now[1] - a3[1]
+        cop_f, cop_l = c * dx + s_ * dy, -s_ * dx + c * dy
+        wgt = load * self.b.mass * G
+        side = 1.0 if st == "l" else -1.0
+        tau_pitch = -wgt * cop_f  # dorsiflexion moves the pressure to the heel
+        tau_roll = -side * wgt * cop_l  # eversion lifts the outer edge: the pressure moves inwards
+        kp, kv = self.ankle_kp, self.ankle_kv
+        jp, jr = f"ankle_{st}_pitch", f"ankle_{st}_roll"
+        q[jp] = m.joint_q[jp] + (tau_pitch + kv * m.joint_qd[jp]) / kp
+        q[jr] = m.joint_q[jr] + (tau_roll + kv * m.joint_qd[jr]) / kp
 
     def _swing_ankle(self, a_level: float, u: float, z_ankle: float) -> float:
         """Swing ankle angle (qpos, dorsiflexion positive): from the sole kept level at lift-off towards the

@@ -297,6 +297,8 @@ class Simulation:
         self._last_com = com.copy()
         self._com_vel = 0.5 * self._com_vel + 0.5 * vel if self.step > 0 else vel * 0.0
         contact = self._scan_contacts()
+        mujoco.mj_subtreeVel(self.sim_model, d)
+        angmom = d.subtree_angmom[tid]
         fl, fr = self.foot_ids["l"], self.foot_ids["r"]
         R = d.xmat[tid].tolist()
         ml, mr = d.xmat[fl], d.xmat[fr]
@@ -312,6 +314,7 @@ class Simulation:
             contact={"l": bool(contact[0]), "r": bool(contact[1])},
             joint_q={n: float(qpos[a]) for n, (a, _) in self.ankle_adr.items()},
             joint_qd={n: float(qvel[v]) for n, (_, v) in self.ankle_adr.items()},
+            angmom=(float(angmom[0]), float(angmom[1]), float(angmom[2])),
         )
 
     # ------------------------------------------------------------------------------------------------

@@ -107,6 +107,9 @@ FF_VHAT0 = 0.2
 FF_VHAT1 = 0.5
 ANGMOM_RATE = 0.3
 ANGMOM_LEARN_MPS = 0.3
+# with the correction in use, the plan may be this much faster (see PLAN_SPEED_CAP_*)
+FF_PLAN_CAP_FR = 0.55
+FF_PLAN_CAP_MPS = 1.7
 PELVIS_DROP = 0.012  # body heights: the pelvis at mid-stance sits this far below the straight legs' reach
 
 
@@ -392,6 +395,8 @@ class WalkController:
         # out smoothly
         straight = abs(cmd.yaw_rate_rps) < ADAPT_YAW_MAX and tel.phase == "walk"
         k_want = self.speed_scale if straight else 1.0
+        if self.speed > 0.3:
+            k_want = max(1.0, min(k_want, self._plan_speed_cap() / self.speed))
         self.scale_now += max(-SCALE_RATE * dt, min(SCALE_RATE * dt, k_want - self.scale_now))
         steady = (
             straight
@@ -614,17 +619,16 @@ class WalkController:
         self._l_pitch, self._v_fwd = lp, v
         if ANGMOM_FF <= 0.0:
             return xi
-        v_hat = self.speed / math.sqrt(G * self.L)
-        gain = (
-            self.ff_now
-            * ANGMOM_FF
-            * min(1.0, max(0.0, (v_hat - FF_VHAT0) / 0.1), max(0.0, (FF_VHAT1 - v_hat) / 0.05))
-        )
+        gain = ANGMOM_FF * self._ff_share()
         l_end = self.l_end_norm * self.b.mass * v * self.b.height
-        d = (
-            -gain * (l_end - lp) * self.omega / (self.b.mass * G)
-        )  # = -(change) / (m z omega), z = g / omega^2
+        d = -gain * (l_end - lp) * self.omega / (self.b.mass * G)  # -(change) / (m z omega), z = g / omega^2
         return xi[0] + d * cy, xi[1] + d * sy
+
+    def _ff_share(self) -> float:
+        """How much of the angular-momentum correction is in use now (0-1): steady straight walking, within
+        the speeds where it helps."""
+        v_hat = self.speed / math.sqrt(G * self.L)
+        return self.ff_now * min(1.0, max(0.0, (v_hat - FF_VHAT0) / 0.1), max(0.0, (FF_VHAT1 - v_hat) / 0.05))
 
     def _keep_feet_apart(self, f: Foot, st: Foot, stance: str) -> None:  # noqa: D401
         """The swing foot may come close to the stance foot's line but never cross it."""
@@ -715,8 +719,16 @@ class WalkController:
             return
         v = math.hypot(m.com[0] - prev[0], m.com[1] - prev[1]) / dt
         err = (want - v) / want
-        cap = max(1.0, min(PLAN_SPEED_CAP_FR * math.sqrt(G * self.L), PLAN_SPEED_CAP_MPS) / want)
+        cap = max(1.0, self._plan_speed_cap() / want)
         self.speed_scale = max(1.0, min(SPEED_SCALE_MAX, cap, self.speed_scale + SPEED_ADAPT * err))
+
+    def _plan_speed_cap(self) -> float:
+        """The fastest plan the gait handles steadily (m/s): higher in steady straight walking with the
+        angular-momentum correction on."""
+        k = self._ff_share()
+        fr = PLAN_SPEED_CAP_FR + k * (FF_PLAN_CAP_FR - PLAN_SPEED_CAP_FR)
+        mps = PLAN_SPEED_CAP_MPS + k * (FF_PLAN_CAP_MPS - PLAN_SPEED_CAP_MPS)
+        return min(fr * math.sqrt(G * self.L), mps)
 
     # ------------------------------------------------------------------------------------------------
     def _joint_targets(self, m: Measured, plan: StepPlan) -> dict[str, float]:

@@ -17,6 +17,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from walker_addon.core.navigation import HARD_MARGIN_M, PLAN_MARGIN_M, PREFER_RATIO  # noqa: E402
 from walker_addon.core.planner import Navigator, ObstacleMap, WalkerLimits, plan_route  # noqa: E402
 from walker_addon.core.planner.suite import CATEGORIES, run_suite  # noqa: E402
 from walker_addon.core.scenario import BoxObstacle, CylinderObstacle  # noqa: E402
@@ -40,8 +41,20 @@ def random_field(n: int, seed: int = 0, density_side: float = 3.0, keep_clear=()
     return obs, side
 
 
+# planned as the simulation plans a 1.75 m walker (walker_addon.core.navigation): half-width 0.25 m + 0.2 m,
+# down to + 0.1 m in gaps that would cost a long detour
+_HW = 0.25
+SIM_PLANNING = {
+    "clearance_m": _HW + PLAN_MARGIN_M,
+    "hard_clearance_m": _HW + HARD_MARGIN_M,
+    "prefer_ratio": PREFER_RATIO,
+    "body_radius_m": _HW,
+}
+
+
 def bench_planning(repeats: int) -> None:
-    print("== planning (start and goal at opposite corners of a random field; median of repeats)")
+    print("== planning as the simulation plans (clearance 0.45 m, hard 0.35 m; start and goal at opposite")
+    print("   corners of a random field; median of repeats)")
     print(f"{'obstacles':>10} {'map build ms':>13} {'first plan ms':>14} {'total ms':>9} {'replan ms':>10} "
           f"{'route m':>8} {'straight m':>11}")  # fmt: skip
     for n in (10, 100, 1000):
@@ -53,9 +66,11 @@ def bench_planning(repeats: int) -> None:
             t0 = time.perf_counter()
             omap = ObstacleMap(obs)
             t1 = time.perf_counter()
-            res = plan_route((0.0, 0.0), 0.0, (side, side), [], omap, 0.4)
+            res = plan_route((0.0, 0.0), 0.0, (side, side), [], omap, **SIM_PLANNING)
             t2 = time.perf_counter()
-            plan_route((0.0, side), 0.0, (side, 0.0), [], omap, 0.4)  # replan on the same (cached) map
+            plan_route(
+                (0.0, side), 0.0, (side, 0.0), [], omap, **SIM_PLANNING
+            )  # replan on the same (cached) map
             t3 = time.perf_counter()
             builds.append(t1 - t0)
             plans.append(t2 - t1)

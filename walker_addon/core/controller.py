@@ -96,7 +96,7 @@ PLAN_SPEED_CAP_MPS = 1.42
 # The swing leg's angular momentum about the centre of mass (see _angmom_ahead): the share of what is still to come
 # before touch-down fed into the capture point. It is used in steady straight walking (straight, at the speed set
 # point, for FF_STEADY_S; fading in and out at FF_RATE per second) and fades in over walking speeds (in
-# sqrt(g x leg length)) from FF_VHAT0 to FF_VHAT0 + 0.1 and out from FF_VHAT1 - 0.05 to FF_VHAT1. Outside that
+# sqrt(g x leg length)) from FF_VHAT0 to FF_VHAT0 + 0.1 and out from FF_VHAT1 - FF_FADE_OUT to FF_VHAT1. Outside that
 # envelope it cost more than it gave (measured: slower, it bent the knee at landing; faster, the smallest
 # characters fell; in manoeuvres, the navigation suite fell more often). Then the share of each touch-down's
 # measurement learnt, and the forward speed (m/s) below which nothing is learnt.
@@ -104,7 +104,8 @@ ANGMOM_FF = 1.0
 FF_STEADY_S = 2.0
 FF_RATE = 1.0
 FF_VHAT0 = 0.2
-FF_VHAT1 = 0.5
+FF_VHAT1 = 0.49
+FF_FADE_OUT = 0.02
 ANGMOM_RATE = 0.3
 ANGMOM_LEARN_MPS = 0.3
 # with the correction in use, the plan may be this much faster (see PLAN_SPEED_CAP_*)
@@ -628,7 +629,9 @@ class WalkController:
         """How much of the angular-momentum correction is in use now (0-1): steady straight walking, within
         the speeds where it helps."""
         v_hat = self.speed / math.sqrt(G * self.L)
-        return self.ff_now * min(1.0, max(0.0, (v_hat - FF_VHAT0) / 0.1), max(0.0, (FF_VHAT1 - v_hat) / 0.05))
+        return self.ff_now * min(
+            1.0, max(0.0, (v_hat - FF_VHAT0) / 0.1), max(0.0, (FF_VHAT1 - v_hat) / FF_FADE_OUT)
+        )
 
     def _keep_feet_apart(self, f: Foot, st: Foot, stance: str) -> None:  # noqa: D401
         """The swing foot may come close to the stance foot's line but never cross it."""

@@ -631,3 +631,38 @@ class ObstacleMap:
             ok = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
             i, j = i[ok], j[ok]
         return bool(grid[i, j].any())
+
+    def segments_hit_raster(self, a: np.ndarray, bs: np.ndarray, r: float, chunk: int = 16) -> np.ndarray:
+        """:meth:`segment_hits_raster` for the segments from ``a`` to each of ``bs`` ``(k, 2)`` at once.
+
+        Returns bool ``(k,)``, the same answers (the same samples). The samples are visited from ``a`` on in
+        chunks (each twice the last), a segment dropped at its first hit: a blocked one costs about its free stretch.
+        """
+        k = len(bs)
+        hit = np.zeros(k, dtype=bool)
+        if k == 0:
+            return hit
+        h, x0, y0, grid = self.raster(r)
+        nx, ny = grid.shape
+        inv = 1.0 / h
+        dx = bs[:, 0] - a[0]
+        dy = bs[:, 1] - a[1]
+        m = (np.hypot(dx, dy) / h).astype(np.int64) + 2
+        step = 1.0 / (m - 1)
+        ax, ay = a[0] - x0, a[1] - y0
+        alive = np.arange(k)
+        s = 0
+        while len(alive):
+            ma = m[alive]
+            chunk = min(chunk, int(ma.max()) - s)
+            idx = np.minimum(s + np.arange(chunk)[None, :], ma[:, None] - 1)
+            t = idx * step[alive, None]
+            i = ((ax + t * dx[alive, None]) * inv).astype(np.int64)
+            j = ((ay + t * dy[alive, None]) * inv).astype(np.int64)
+            ok = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
+            hh = (grid[np.where(ok, i, 0), np.where(ok, j, 0)] & ok).any(axis=1)
+            hit[alive[hh]] = True
+            s += chunk
+            alive = alive[~hh & (ma > s)]
+            chunk *= 2
+        return hit

@@ -137,8 +137,9 @@ class _Search:
     """Lazy A* over the visibility graph plus two terminals (src = V, dst = V + 1)."""
 
     def __init__(
-        self, omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, swap, soft_r=0.0, weight=0.0
-    ):
+        self, omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, swap, soft_r=0.0, weight=0.0,
+        bound=math.inf,
+    ):  # fmt: skip
         self.omap, self.gr, self.r, self.raster_r = omap, graph, r, min(r, raster_r)
         # clearance-aware cost: an edge that keeps r but not soft_r costs its length plus weight x the
         # length it spends inside soft_r, each bit weighted by how deep it goes (1 at r)
@@ -155,9 +156,20 @@ class _Search:
         self.dst = self.P[V + 1]
         self.h = np.hypot(self.P[:, 0] - self.dst[0], self.P[:, 1] - self.dst[1])
         self.heap: list = [(self.h[V], 0.0, V, -1, True)]
+        # with an upper bound on the route's cost only the nodes inside the ellipse |src v| + |v dst| <= bound
+        # can be on it: the candidate set of every expansion is that corridor
+        self.bound = bound
+        if math.isfinite(bound) and V:
+            hs = np.hypot(graph.P[:, 0] - self.P[V, 0], graph.P[:, 1] - self.P[V, 1])
+            self.idx = np.nonzero(hs + self.h[:V] <= bound)[0]
+            self.cP, self.cA, self.cB = graph.P[self.idx], graph.A[self.idx], graph.B[self.idx]
+        else:
+            self.idx = None
+            self.cP, self.cA, self.cB = graph.P, graph.A, graph.B
         self.done = False
         self.found = False
         self.n_checks = 0
+        self.pre: dict = {}
 
     def _edge_cost(self, u: int, v: int) -> float | None:
         """Extra cost of edge u-v beyond its length (0 when it keeps the soft clearance), None if blocked."""
@@ -181,10 +193,13 @@ class _Search:
         self.n_checks += 1
         omap = self.omap
         sr = self.soft_r
+        # (u, v) in pre: the edge passed the raster at expansion; pre[(u, v)] is its soft-raster answer
+        pre = self.pre.get((u, v))
         if sr > 0.0:
-            if not omap.segment_hits_raster(a, b, sr) and omap.segment_min_distance(a, b, sr) >= sr - 1e-7:
+            soft_hit = pre if pre is not None else omap.segment_hits_raster(a, b, sr)
+            if not soft_hit and omap.segment_min_distance(a, b, sr) >= sr - 1e-7:
                 return 0.0
-        if not reduced and omap.segment_hits_raster(a, b, self.raster_r):
+        if not reduced and pre is None and omap.segment_hits_raster(a, b, self.raster_r):
             return None
         if omap.segment_min_distance(a, b, thr) < thr - 1e-7:
             return None
@@ -197,17 +212,19 @@ class _Search:
         pu = self.P[u]
         gu = self.g[u]
         if V:
-            w = pu[None, :] - gr.P  # direction node -> u
-            c1 = w[:, 0] * (gr.A[:, 1] - gr.P[:, 1]) - w[:, 1] * (gr.A[:, 0] - gr.P[:, 0])
-            c2 = w[:, 0] * (gr.B[:, 1] - gr.P[:, 1]) - w[:, 1] * (gr.B[:, 0] - gr.P[:, 0])
-            ok = (c1 * c2 >= -1e-12) & ~self.closed[:V]
+            idx, cP, cA, cB = self.idx, self.cP, self.cA, self.cB
+            w = pu[None, :] - cP  # direction node -> u
+            c1 = w[:, 0] * (cA[:, 1] - cP[:, 1]) - w[:, 1] * (cA[:, 0] - cP[:, 0])
+            c2 = w[:, 0] * (cB[:, 1] - cP[:, 1]) - w[:, 1] * (cB[:, 0] - cP[:, 0])
+            ok = (c1 * c2 >= -1e-12) & ~(self.closed[:V] if idx is None else self.closed[idx])
             if u < V:
-                wu = gr.P - pu[None, :]
+                wu = -w
                 au, bu = gr.A[u] - pu, gr.B[u] - pu
                 d1 = wu[:, 0] * au[1] - wu[:, 1] * au[0]
                 d2 = wu[:, 0] * bu[1] - wu[:, 1] * bu[0]
                 ok &= d1 * d2 >= -1e-12
-                ok[u] = False
+                if idx is None:
+                    ok[u] = False
                 par = int(self.parent[u])
                 if par >= 0:  # taut: the path bends around u's obstacle, never away from it
                     du = pu - self.P[par]
@@ -215,6 +232,24 @@ class _Search:
                     turn = du[0] * wu[:, 1] - du[1] * wu[:, 0]
                     ok &= turn * side >= -1e-9
             cand = np.nonzero(ok)[0]
+            if idx is not None:
+                cand = idx[cand]
+                if u < V:
+                    cand = cand[cand != u]
+            if math.isfinite(self.bound) and len(cand):
+                fs0 = gu + np.hypot(gr.P[cand, 0] - pu[0], gr.P[cand, 1] - pu[1]) + self.h[cand]
+                cand = cand[fs0 <= self.bound]
+            if len(cand) and (u < V or self.thr[u] >= self.r):
+                # the raster rejection of every candidate edge at once (vectorised), instead of one by one
+                # when popped; the survivors' soft-raster answer is kept for their exact check
+                omap = self.omap
+                cand = cand[~omap.segments_hit_raster(pu, gr.P[cand], self.raster_r)]
+                keys = [(u, v) for v in cand.tolist()]
+                if self.soft_r > 0.0 and len(cand):
+                    soft_hit = omap.segments_hit_raster(pu, gr.P[cand], self.soft_r)
+                    self.pre.update(zip(keys, soft_hit.tolist(), strict=True))
+                else:
+                    self.pre.update(dict.fromkeys(keys, False))
             d = np.hypot(gr.P[cand, 0] - pu[0], gr.P[cand, 1] - pu[1])
             gs = gu + d
             fs = gs + self.h[cand]
@@ -273,19 +308,32 @@ def _shortest(
     raster_r: float,
     soft_r: float = 0.0,
     weight: float = 0.0,
+    bound: float = math.inf,
 ):
     """Returns (polyline or None, side) with side "start"/"target" naming the enclosed end on failure.
 
     With ``soft_r > r`` and ``weight > 0`` the route keeps ``r`` and minimises its length plus ``weight``
-    times its depth-weighted length inside ``soft_r`` (:func:`tight_length`).
+    times its depth-weighted length inside ``soft_r`` (:func:`tight_length`). ``bound``: an upper bound on
+    the route's cost (a known route), which limits the search to the nodes that can beat it; if the search
+    finds nothing within it, it is run again without.
     """
     soft = soft_r > r and weight > 0.0
     graph = _graph_two(omap, r, soft_r) if soft else _graph(omap, r)
     cache: dict = {}
     V = len(graph.P)
     sw = (soft_r, weight) if soft else (0.0, 0.0)
-    fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False, *sw)
-    bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r, cache, True, *sw)
+    fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False, *sw, bound)
+    bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r, cache, True, *sw, bound)
+    if math.isfinite(bound):
+        poly, side = _run(fwd, bwd, V, max_steps)
+        if poly is not None or side == "budget":
+            return poly, side
+        fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False, *sw)
+        bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r, cache, True, *sw)
+    return _run(fwd, bwd, V, max_steps)
+
+
+def _run(fwd: _Search, bwd: _Search, V: int, max_steps: int):
     # the backward search runs at a quarter of the rate: it is there to notice an enclosed target early
     for k in range(max_steps):
         fwd.step()
@@ -727,9 +775,17 @@ def plan_route(
             if cur_thr <= 1e-4 or thr_t <= 1e-4:
                 poly, side = None, ("start" if cur_thr <= 1e-4 else "target")
             else:
+                # a leg between the same two points found by an earlier pass (with more clearance, so no
+                # tight penalty) bounds this one's cost
+                bound = math.inf
+                for c0, e0, ln in legs:
+                    if np.array_equal(c0, cur) and np.array_equal(e0, end):
+                        bound = ln * (1.0 + 1e-9) + 1e-9
                 poly, side = _shortest(
-                    omap, r, cur, end, cur_thr, thr_t, max_steps, r_lo, soft_r, tight_weight
+                    omap, r, cur, end, cur_thr, thr_t, max_steps, r_lo, soft_r, tight_weight, bound
                 )
+                if poly is not None and r >= clearance_m:
+                    legs.append((cur.copy(), end.copy(), _length(poly)))
             if poly is None:
                 if side == "budget":
                     return None, None, f"{name}: no route found within the search budget"
@@ -752,6 +808,7 @@ def plan_route(
     r2 = clearance_m + preferred_extra_m
     tight = hard_clearance_m is not None and 0.0 < hard_clearance_m < clearance_m and tight_weight > 0.0
     r_lo = float(hard_clearance_m) if tight else clearance_m  # the raster every search shares
+    legs: list = []  # (from, to, length) of each leg found with at least clearance_m
     C2 = None
     chosen = None
     if preferred_extra_m > 0:

@@ -133,6 +133,9 @@ def tight_length(omap: ObstacleMap, a: np.ndarray, b: np.ndarray, hard_r: float,
     return float(depth.sum()) * length / n
 
 
+_MISS = object()
+
+
 class _Search:
     """Lazy A* over the visibility graph plus two terminals (src = V, dst = V + 1)."""
 
@@ -145,6 +148,15 @@ class _Search:
         # length it spends inside soft_r, each bit weighted by how deep it goes (1 at r)
         self.soft_r, self.weight = (soft_r, weight) if soft_r > r and weight > 0 else (0.0, 0.0)
         self.cache = cache  # edge results shared by the forward and the backward search
+        ck = (
+            "edges",
+            round(float(r), 6),
+            round(float(self.raster_r), 6),
+            self.soft_r,
+            self.weight,
+            len(graph.P),
+        )
+        self.map_cache = omap._graph_cache.setdefault(ck, {})
         self.swap = swap  # True for the backward search: its src is the forward search's dst
         V = len(graph.P)
         self.V = V
@@ -177,9 +189,11 @@ class _Search:
         gu = u if u < V or not self.swap else 2 * V + 1 - u
         gv = v if v < V or not self.swap else 2 * V + 1 - v
         key = (gu, gv) if gu < gv else (gv, gu)
-        if key in self.cache:
-            return self.cache[key]
-        c = self.cache[key] = self._edge_check(u, v)
+        # node-node edges depend only on the map: kept on it for later plans; terminal edges per plan
+        cache = self.cache if gu >= V or gv >= V else self.map_cache
+        c = cache.get(key, _MISS)
+        if c is _MISS:
+            c = cache[key] = self._edge_check(u, v)
         return c
 
     def _edge_check(self, u: int, v: int) -> float | None:
@@ -325,7 +339,8 @@ def _shortest(
     fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False, *sw, bound)
     bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r, cache, True, *sw, bound)
     if math.isfinite(bound):
-        poly, side = _run(fwd, bwd, V, max_steps)
+        # a route within the bound is known to exist: no backward search to notice an enclosed end
+        poly, side = _run(fwd, None, V, max_steps)
         if poly is not None or side == "budget":
             return poly, side
         fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False, *sw)
@@ -333,7 +348,7 @@ def _shortest(
     return _run(fwd, bwd, V, max_steps)
 
 
-def _run(fwd: _Search, bwd: _Search, V: int, max_steps: int):
+def _run(fwd: _Search, bwd: _Search | None, V: int, max_steps: int):
     # the backward search runs at a quarter of the rate: it is there to notice an enclosed target early
     for k in range(max_steps):
         fwd.step()
@@ -341,7 +356,7 @@ def _run(fwd: _Search, bwd: _Search, V: int, max_steps: int):
             if fwd.found:
                 return fwd.path(), ""
             return None, ("target" if V and fwd.closed[0] else "start")
-        if k % 4 == 0:
+        if bwd is not None and k % 4 == 0:
             bwd.step()
             if bwd.done:
                 if bwd.found:
@@ -742,6 +757,9 @@ def plan_route(
             return fail(f"{name} is inside obstacles[{i_in}]")
 
     def corners_for(r: float, soft_r: float = 0.0):
+        # on a big map a raster of the pass's own clearance (built once per map) rejects many more edges
+        # than the shared one; on a small one building it would cost more than it saves
+        r_raster = r if omap.n > 300 else r_lo
         r_ap = max(r, soft_r)
         corners = [start]
         marks: list[int] = []
@@ -782,7 +800,7 @@ def plan_route(
                     if np.array_equal(c0, cur) and np.array_equal(e0, end):
                         bound = ln * (1.0 + 1e-9) + 1e-9
                 poly, side = _shortest(
-                    omap, r, cur, end, cur_thr, thr_t, max_steps, r_lo, soft_r, tight_weight, bound
+                    omap, r, cur, end, cur_thr, thr_t, max_steps, r_raster, soft_r, tight_weight, bound
                 )
                 if poly is not None and r >= clearance_m:
                     legs.append((cur.copy(), end.copy(), _length(poly)))

@@ -133,17 +133,30 @@ def tight_length(omap: ObstacleMap, a: np.ndarray, b: np.ndarray, hard_r: float,
     return float(depth.sum()) * length / n
 
 
+_MISS = object()
+
+
 class _Search:
     """Lazy A* over the visibility graph plus two terminals (src = V, dst = V + 1)."""
 
     def __init__(
-        self, omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, swap, soft_r=0.0, weight=0.0
-    ):
+        self, omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, swap, soft_r=0.0, weight=0.0,
+        bound=math.inf,
+    ):  # fmt: skip
         self.omap, self.gr, self.r, self.raster_r = omap, graph, r, min(r, raster_r)
         # clearance-aware cost: an edge that keeps r but not soft_r costs its length plus weight x the
         # length it spends inside soft_r, each bit weighted by how deep it goes (1 at r)
         self.soft_r, self.weight = (soft_r, weight) if soft_r > r and weight > 0 else (0.0, 0.0)
         self.cache = cache  # edge results shared by the forward and the backward search
+        ck = (
+            "edges",
+            round(float(r), 6),
+            round(float(self.raster_r), 6),
+            self.soft_r,
+            self.weight,
+            len(graph.P),
+        )
+        self.map_cache = omap._graph_cache.setdefault(ck, {})
         self.swap = swap  # True for the backward search: its src is the forward search's dst
         V = len(graph.P)
         self.V = V
@@ -155,9 +168,20 @@ class _Search:
         self.dst = self.P[V + 1]
         self.h = np.hypot(self.P[:, 0] - self.dst[0], self.P[:, 1] - self.dst[1])
         self.heap: list = [(self.h[V], 0.0, V, -1, True)]
+        # with an upper bound on the route's cost only the nodes inside the ellipse |src v| + |v dst| <= bound
+        # can be on it: the candidate set of every expansion is that corridor
+        self.bound = bound
+        if math.isfinite(bound) and V:
+            hs = np.hypot(graph.P[:, 0] - self.P[V, 0], graph.P[:, 1] - self.P[V, 1])
+            self.idx = np.nonzero(hs + self.h[:V] <= bound)[0]
+            self.cP, self.cA, self.cB = graph.P[self.idx], graph.A[self.idx], graph.B[self.idx]
+        else:
+            self.idx = None
+            self.cP, self.cA, self.cB = graph.P, graph.A, graph.B
         self.done = False
         self.found = False
         self.n_checks = 0
+        self.pre: dict = {}
 
     def _edge_cost(self, u: int, v: int) -> float | None:
         """Extra cost of edge u-v beyond its length (0 when it keeps the soft clearance), None if blocked."""
@@ -165,9 +189,11 @@ class _Search:
         gu = u if u < V or not self.swap else 2 * V + 1 - u
         gv = v if v < V or not self.swap else 2 * V + 1 - v
         key = (gu, gv) if gu < gv else (gv, gu)
-        if key in self.cache:
-            return self.cache[key]
-        c = self.cache[key] = self._edge_check(u, v)
+        # node-node edges depend only on the map: kept on it for later plans; terminal edges per plan
+        cache = self.cache if gu >= V or gv >= V else self.map_cache
+        c = cache.get(key, _MISS)
+        if c is _MISS:
+            c = cache[key] = self._edge_check(u, v)
         return c
 
     def _edge_check(self, u: int, v: int) -> float | None:
@@ -181,10 +207,13 @@ class _Search:
         self.n_checks += 1
         omap = self.omap
         sr = self.soft_r
+        # (u, v) in pre: the edge passed the raster at expansion; pre[(u, v)] is its soft-raster answer
+        pre = self.pre.get((u, v))
         if sr > 0.0:
-            if not omap.segment_hits_raster(a, b, sr) and omap.segment_min_distance(a, b, sr) >= sr - 1e-7:
+            soft_hit = pre if pre is not None else omap.segment_hits_raster(a, b, sr)
+            if not soft_hit and omap.segment_min_distance(a, b, sr) >= sr - 1e-7:
                 return 0.0
-        if not reduced and omap.segment_hits_raster(a, b, self.raster_r):
+        if not reduced and pre is None and omap.segment_hits_raster(a, b, self.raster_r):
             return None
         if omap.segment_min_distance(a, b, thr) < thr - 1e-7:
             return None
@@ -197,17 +226,19 @@ class _Search:
         pu = self.P[u]
         gu = self.g[u]
         if V:
-            w = pu[None, :] - gr.P  # direction node -> u
-            c1 = w[:, 0] * (gr.A[:, 1] - gr.P[:, 1]) - w[:, 1] * (gr.A[:, 0] - gr.P[:, 0])
-            c2 = w[:, 0] * (gr.B[:, 1] - gr.P[:, 1]) - w[:, 1] * (gr.B[:, 0] - gr.P[:, 0])
-            ok = (c1 * c2 >= -1e-12) & ~self.closed[:V]
+            idx, cP, cA, cB = self.idx, self.cP, self.cA, self.cB
+            w = pu[None, :] - cP  # direction node -> u
+            c1 = w[:, 0] * (cA[:, 1] - cP[:, 1]) - w[:, 1] * (cA[:, 0] - cP[:, 0])
+            c2 = w[:, 0] * (cB[:, 1] - cP[:, 1]) - w[:, 1] * (cB[:, 0] - cP[:, 0])
+            ok = (c1 * c2 >= -1e-12) & ~(self.closed[:V] if idx is None else self.closed[idx])
             if u < V:
-                wu = gr.P - pu[None, :]
+                wu = -w
                 au, bu = gr.A[u] - pu, gr.B[u] - pu
                 d1 = wu[:, 0] * au[1] - wu[:, 1] * au[0]
                 d2 = wu[:, 0] * bu[1] - wu[:, 1] * bu[0]
                 ok &= d1 * d2 >= -1e-12
-                ok[u] = False
+                if idx is None:
+                    ok[u] = False
                 par = int(self.parent[u])
                 if par >= 0:  # taut: the path bends around u's obstacle, never away from it
                     du = pu - self.P[par]
@@ -215,6 +246,24 @@ class _Search:
                     turn = du[0] * wu[:, 1] - du[1] * wu[:, 0]
                     ok &= turn * side >= -1e-9
             cand = np.nonzero(ok)[0]
+            if idx is not None:
+                cand = idx[cand]
+                if u < V:
+                    cand = cand[cand != u]
+            if math.isfinite(self.bound) and len(cand):
+                fs0 = gu + np.hypot(gr.P[cand, 0] - pu[0], gr.P[cand, 1] - pu[1]) + self.h[cand]
+                cand = cand[fs0 <= self.bound]
+            if len(cand) and (u < V or self.thr[u] >= self.r):
+                # the raster rejection of every candidate edge at once (vectorised), instead of one by one
+                # when popped; the survivors' soft-raster answer is kept for their exact check
+                omap = self.omap
+                cand = cand[~omap.segments_hit_raster(pu, gr.P[cand], self.raster_r)]
+                keys = [(u, v) for v in cand.tolist()]
+                if self.soft_r > 0.0 and len(cand):
+                    soft_hit = omap.segments_hit_raster(pu, gr.P[cand], self.soft_r)
+                    self.pre.update(zip(keys, soft_hit.tolist(), strict=True))
+                else:
+                    self.pre.update(dict.fromkeys(keys, False))
             d = np.hypot(gr.P[cand, 0] - pu[0], gr.P[cand, 1] - pu[1])
             gs = gu + d
             fs = gs + self.h[cand]
@@ -273,19 +322,33 @@ def _shortest(
     raster_r: float,
     soft_r: float = 0.0,
     weight: float = 0.0,
+    bound: float = math.inf,
 ):
     """Returns (polyline or None, side) with side "start"/"target" naming the enclosed end on failure.
 
     With ``soft_r > r`` and ``weight > 0`` the route keeps ``r`` and minimises its length plus ``weight``
-    times its depth-weighted length inside ``soft_r`` (:func:`tight_length`).
+    times its depth-weighted length inside ``soft_r`` (:func:`tight_length`). ``bound``: an upper bound on
+    the route's cost (a known route), which limits the search to the nodes that can beat it; if the search
+    finds nothing within it, it is run again without.
     """
     soft = soft_r > r and weight > 0.0
     graph = _graph_two(omap, r, soft_r) if soft else _graph(omap, r)
     cache: dict = {}
     V = len(graph.P)
     sw = (soft_r, weight) if soft else (0.0, 0.0)
-    fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False, *sw)
-    bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r, cache, True, *sw)
+    fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False, *sw, bound)
+    bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r, cache, True, *sw, bound)
+    if math.isfinite(bound):
+        # a route within the bound is known to exist: no backward search to notice an enclosed end
+        poly, side = _run(fwd, None, V, max_steps)
+        if poly is not None or side == "budget":
+            return poly, side
+        fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False, *sw)
+        bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r, cache, True, *sw)
+    return _run(fwd, bwd, V, max_steps)
+
+
+def _run(fwd: _Search, bwd: _Search | None, V: int, max_steps: int):
     # the backward search runs at a quarter of the rate: it is there to notice an enclosed target early
     for k in range(max_steps):
         fwd.step()
@@ -293,7 +356,7 @@ def _shortest(
             if fwd.found:
                 return fwd.path(), ""
             return None, ("target" if V and fwd.closed[0] else "start")
-        if k % 4 == 0:
+        if bwd is not None and k % 4 == 0:
             bwd.step()
             if bwd.done:
                 if bwd.found:
@@ -694,6 +757,9 @@ def plan_route(
             return fail(f"{name} is inside obstacles[{i_in}]")
 
     def corners_for(r: float, soft_r: float = 0.0):
+        # on a big map a raster of the pass's own clearance (built once per map) rejects many more edges
+        # than the shared one; on a small one building it would cost more than it saves
+        r_raster = r if omap.n > 300 else r_lo
         r_ap = max(r, soft_r)
         corners = [start]
         marks: list[int] = []
@@ -727,9 +793,17 @@ def plan_route(
             if cur_thr <= 1e-4 or thr_t <= 1e-4:
                 poly, side = None, ("start" if cur_thr <= 1e-4 else "target")
             else:
+                # a leg between the same two points found by an earlier pass (with more clearance, so no
+                # tight penalty) bounds this one's cost
+                bound = math.inf
+                for c0, e0, ln in legs:
+                    if np.array_equal(c0, cur) and np.array_equal(e0, end):
+                        bound = ln * (1.0 + 1e-9) + 1e-9
                 poly, side = _shortest(
-                    omap, r, cur, end, cur_thr, thr_t, max_steps, r_lo, soft_r, tight_weight
+                    omap, r, cur, end, cur_thr, thr_t, max_steps, r_raster, soft_r, tight_weight, bound
                 )
+                if poly is not None and r >= clearance_m:
+                    legs.append((cur.copy(), end.copy(), _length(poly)))
             if poly is None:
                 if side == "budget":
                     return None, None, f"{name}: no route found within the search budget"
@@ -752,6 +826,7 @@ def plan_route(
     r2 = clearance_m + preferred_extra_m
     tight = hard_clearance_m is not None and 0.0 < hard_clearance_m < clearance_m and tight_weight > 0.0
     r_lo = float(hard_clearance_m) if tight else clearance_m  # the raster every search shares
+    legs: list = []  # (from, to, length) of each leg found with at least clearance_m
     C2 = None
     chosen = None
     if preferred_extra_m > 0:

@@ -757,9 +757,9 @@ def plan_route(
             return fail(f"{name} is inside obstacles[{i_in}]")
 
     def corners_for(r: float, soft_r: float = 0.0):
-        # on a big map a raster of the pass's own clearance (built once per map) rejects many more edges
-        # than the shared one; on a small one building it would cost more than it saves
-        r_raster = r if omap.n > 300 else r_lo
+        # every pass rejects edges on the one raster of the lowest clearance: a raster of each pass's own
+        # clearance cost more to build than it saved (1000 obstacles: 160 ms more per simulate, replans alike)
+        r_raster = r_lo
         r_ap = max(r, soft_r)
         corners = [start]
         marks: list[int] = []

@@ -396,8 +396,6 @@ class WalkController:
         # out smoothly
         straight = abs(cmd.yaw_rate_rps) < ADAPT_YAW_MAX and tel.phase == "walk"
         k_want = self.speed_scale if straight else 1.0
-        if self.speed > 0.3:
-            k_want = max(1.0, min(k_want, self._plan_speed_cap() / self.speed))
         self.scale_now += max(-SCALE_RATE * dt, min(SCALE_RATE * dt, k_want - self.scale_now))
         steady = (
             straight

@@ -174,3 +174,51 @@ def test_starts_from_standing_and_stops():
     assert np.hypot(*res.com[-1, :2]) > 1.5  # it walked
     # standing still at the end: the centre of mass hardly moves over the last half second
     assert np.hypot(*(res.com[-1, :2] - res.com[-16, :2])) < 0.03
+
+
+def test_angular_momentum_correction_keeps_the_walk_at_speed(monkeypatch):
+    """The capture point corrected for the swing leg's angular momentum (steady straight walking) is what keeps
+    a 1 m/s walk at its speed: without it the same walk falls short; with it the learnt momentum at touch-down
+    is the measured ~0.1 x mass x speed x height, and the correction is fully in use."""
+    import walker_addon.core.controller as ctl_mod
+
+    def walk(ff: float):
+        monkeypatch.setattr(ctl_mod, "ANGMOM_FF", ff)
+        sc = parse_scenario({"version": 1, "walker": {"speed_mps": 1.0}, "max_time_s": 30.0})
+        sim = Simulation(sc)
+        res = sim.run()
+        return res.summary["mean_speed_mps"], sim.controller
+
+    v_off, _ = walk(0.0)
+    v_on, ctl = walk(1.0)
+    assert v_on >= 0.95 and v_on - v_off >= 0.03, (v_on, v_off)  # today 0.965 vs 0.920 over 3-30 s
+    assert 0.05 <= ctl.l_end_norm <= 0.2, ctl.l_end_norm
+    assert ctl.ff_now == pytest.approx(1.0)
+
+
+def test_angular_momentum_correction_moves_the_capture_point_back_by_what_is_to_come():
+    """d = -(L at touch-down - L now) / (m z omega) along the stance foot's direction, z = g / omega^2; none
+    while the correction is not in use (turning, changing speed, standing)."""
+    import dataclasses
+    import math
+
+    from walker_addon.core.controller import ANGMOM_FF, G
+
+    sim = Simulation(parse_scenario({"version": 1, "walker": {"speed_mps": 1.0}, "max_time_s": 1.0}))
+    ctl = sim.controller
+    m = sim._measure()
+    st = ctl.feet["r"]
+    st.yaw = math.radians(30.0)
+    c, s = math.cos(st.yaw), math.sin(st.yaw)
+    m = dataclasses.replace(
+        m, com_vel=(1.0 * c, 1.0 * s, 0.0), angmom=(3.0 * s, -3.0 * c, 5.0)
+    )  # L_pitch = -3
+    ctl.speed, ctl.l_end_norm = 1.0, 0.1
+    ctl.ff_now = 0.0
+    assert ctl._angmom_ahead(m, st, (0.0, 0.0)) == (0.0, 0.0)
+    ctl.ff_now = 1.0
+    x, y = ctl._angmom_ahead(m, st, (0.0, 0.0))
+    l_end = 0.1 * ctl.b.mass * 1.0 * ctl.b.height
+    d = -ANGMOM_FF * (l_end + 3.0) * ctl.omega / (ctl.b.mass * G)
+    assert d < 0.0
+    assert (x, y) == pytest.approx((d * c, d * s), abs=1e-12)

@@ -132,11 +132,8 @@ class Measured:
     contact: dict[str, bool]
     joint_q: dict[str, float]  # ankle joint angles (qpos convention) by joint name
     joint_qd: dict[str, float]
-    angmom: tuple[float, float, float] = (
-        0.0,
-        0.0,
-        0.0,
-    )  # whole body's angular momentum about its centre of mass
+    # the whole body's angular momentum about its centre of mass
+    angmom: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 @dataclass
@@ -660,10 +657,9 @@ class WalkController:
         half = 0.5 * b.foot_width + 0.5 * SOLE_GAP
         c, s = math.cos(rel_yaw), math.sin(rel_yaw)
         base = ((-back, -half), (front, -half), (front, half), (-back, half))
-        p = base
         q = tuple((fx + c * x - s * y, fy + s * x + c * y) for x, y in base)
         for nx, ny in ((1.0, 0.0), (0.0, 1.0), (c, s), (-s, c)):
-            a = [nx * x + ny * y for x, y in p]
+            a = [nx * x + ny * y for x, y in base]
             d = [nx * x + ny * y for x, y in q]
             if max(a) < min(d) or max(d) < min(a):
                 return False
@@ -818,32 +814,30 @@ class WalkController:
             q[f"knee_{sw}"], q[f"ankle_{sw}_pitch"], q[f"ankle_{sw}_roll"] = a[3], a[4], a[5]
             if swing_u is not None:
                 q[f"ankle_{sw}_pitch"] = self._swing_ankle(a[4], swing_u, z)
-            self._stance_ankle(q, m, st, 1.0)
+            self._stance_ankle(q, m, st)
         if PUSH_OFF > 0.0 and swing_u is not None and swing_u < 0.0:
             # double support, the trailing foot still down: its ankle pushes off (plantarflexion torque)
-            jp = f"ankle_{sw}_pitch"
             ramp = min(1.0, tel.step_time / max(1e-3, DS_LIFT * sp.double_support_s))
-            tau = -PUSH_OFF * ramp * self.b.mass * G * PUSH_OFF_TOE
-            q[jp] = m.joint_q[jp] + (tau + self.ankle_kv * m.joint_qd[jp]) / self.ankle_kp
+            self._ankle_torque(q, m, f"ankle_{sw}_pitch", -PUSH_OFF * ramp * self.b.mass * G * PUSH_OFF_TOE)
         self._last_pelvis = (px, py, pz)
         return q
 
-    def _stance_ankle(self, q: dict[str, float], m: Measured, st: str, load: float) -> None:
+    def _stance_ankle(self, q: dict[str, float], m: Measured, st: str) -> None:
         """Stance ankle as a torque set point: the centre of pressure where the capture-point law wants it,
-        for ``load`` x the body's weight on this sole."""
+        with the body's weight on this sole."""
         f = self.feet[st]
         c, s_ = math.cos(f.yaw), math.sin(f.yaw)
         a3 = m.ankle_pos[st]
         dx, dy = self.zmp_now[0] - a3[0], self.zmp_now[1] - a3[1]
         cop_f, cop_l = c * dx + s_ * dy, -s_ * dx + c * dy
-        wgt = load * self.b.mass * G
+        wgt = self.b.mass * G
         side = 1.0 if st == "l" else -1.0
-        tau_pitch = -wgt * cop_f  # dorsiflexion moves the pressure to the heel
-        tau_roll = -side * wgt * cop_l  # eversion lifts the outer edge: the pressure moves inwards
-        kp, kv = self.ankle_kp, self.ankle_kv
-        jp, jr = f"ankle_{st}_pitch", f"ankle_{st}_roll"
-        q[jp] = m.joint_q[jp] + (tau_pitch + kv * m.joint_qd[jp]) / kp
-        q[jr] = m.joint_q[jr] + (tau_roll + kv * m.joint_qd[jr]) / kp
+        self._ankle_torque(q, m, f"ankle_{st}_pitch", -wgt * cop_f)  # dorsiflexion: pressure to the heel
+        self._ankle_torque(q, m, f"ankle_{st}_roll", -side * wgt * cop_l)  # eversion: pressure inwards
+
+    def _ankle_torque(self, q: dict[str, float], m: Measured, joint: str, tau: float) -> None:
+        """Servo target for an ankle joint that makes its position servo produce torque ``tau`` (N*m) now."""
+        q[joint] = m.joint_q[joint] + (tau + self.ankle_kv * m.joint_qd[joint]) / self.ankle_kp
 
     def _swing_ankle(self, a_level: float, u: float, z_ankle: float) -> float:
         """Swing ankle angle (qpos, dorsiflexion positive): from the sole kept level at lift-off towards the

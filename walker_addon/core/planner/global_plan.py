@@ -336,15 +336,14 @@ def _shortest(
     cache: dict = {}
     V = len(graph.P)
     sw = (soft_r, weight) if soft else (0.0, 0.0)
-    fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False, *sw, bound)
-    bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r, cache, True, *sw, bound)
     if math.isfinite(bound):
         # a route within the bound is known to exist: no backward search to notice an enclosed end
+        fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False, *sw, bound)
         poly, side = _run(fwd, None, V, max_steps)
         if poly is not None or side == "budget":
             return poly, side
-        fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False, *sw)
-        bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r, cache, True, *sw)
+    fwd = _Search(omap, graph, r, src, dst, thr_src, thr_dst, raster_r, cache, False, *sw)
+    bwd = _Search(omap, graph, r, dst, src, thr_dst, thr_src, raster_r, cache, True, *sw)
     return _run(fwd, bwd, V, max_steps)
 
 
@@ -565,9 +564,8 @@ def smooth_polyline(
     if k < 2:
         return corners.copy()
     corners = np.array(corners, dtype=float)
-    forced: dict[
-        int, tuple[np.ndarray, float, float]
-    ] = {}  # corner -> (waypoint, arc's tangent length, radius)
+    # corner -> (waypoint, arc's tangent length, radius)
+    forced: dict[int, tuple[np.ndarray, float, float]] = {}
     if arc_radius_m > 0.0:
         for i in protect:
             if not 0 < i < k - 1:
@@ -757,9 +755,6 @@ def plan_route(
             return fail(f"{name} is inside obstacles[{i_in}]")
 
     def corners_for(r: float, soft_r: float = 0.0):
-        # every pass rejects edges on the one raster of the lowest clearance: a raster of each pass's own
-        # clearance cost more to build than it saved (1000 obstacles: 160 ms more per simulate, replans alike)
-        r_raster = r_lo
         r_ap = max(r, soft_r)
         corners = [start]
         marks: list[int] = []
@@ -800,7 +795,7 @@ def plan_route(
                     if np.array_equal(c0, cur) and np.array_equal(e0, end):
                         bound = ln * (1.0 + 1e-9) + 1e-9
                 poly, side = _shortest(
-                    omap, r, cur, end, cur_thr, thr_t, max_steps, r_raster, soft_r, tight_weight, bound
+                    omap, r, cur, end, cur_thr, thr_t, max_steps, r_lo, soft_r, tight_weight, bound
                 )
                 if poly is not None and r >= clearance_m:
                     legs.append((cur.copy(), end.copy(), _length(poly)))
@@ -825,7 +820,9 @@ def plan_route(
     # length it is within prefer_ratio of the minimum-clearance route too, and that search is skipped.
     r2 = clearance_m + preferred_extra_m
     tight = hard_clearance_m is not None and 0.0 < hard_clearance_m < clearance_m and tight_weight > 0.0
-    r_lo = float(hard_clearance_m) if tight else clearance_m  # the raster every search shares
+    # every pass rejects edges on the one raster of this lowest clearance: a raster of each pass's own
+    # clearance cost more to build than it saved (1000 obstacles: 160 ms more per simulate, replans alike)
+    r_lo = float(hard_clearance_m) if tight else clearance_m
     legs: list = []  # (from, to, length) of each leg found with at least clearance_m
     C2 = None
     chosen = None

@@ -33,12 +33,9 @@ CORNER_SLACK_M = 0.05  # how far outside a bend of the route the walker may swin
 SHARP_CURVE_SPEED = 0.45  # m/s: a bend tighter than the gait's turning radius is walked this fast
 TIGHT_SPEED = 0.6  # m/s: a stretch of the route closer to obstacles than the comfortable clearance
 TIGHT_PAD_M = 0.5  # ... and this much of the route before and after it
-TIGHT_LOOK_M = 1.0  # within this much of a tight stretch the steering target lies closer:
-TIGHT_LOOKAHEAD = (0.6, 0.5)  # lookahead = a + b * speed (m; elsewhere 0.6 + 0.5 * speed)
 ARC_LOOKAHEAD = 1.6  # on a tight arc of the route the lookahead is this many times the arc's radius (< 2)
-ARC_TIP_EXTRA = math.radians(
-    30.0
-)  # ... and the target may be this much further aside before turning on the spot
+# ... and the target may be this much further aside before turning on the spot
+ARC_TIP_EXTRA = math.radians(30.0)
 
 
 @dataclass(frozen=True)
@@ -161,7 +158,7 @@ class Navigator:
             self.tight = self._tight_mask(plan)
             self.v_curve[self.tight] = np.minimum(self.v_curve[self.tight], self.tight_speed)
             self.arc_r = np.zeros(n)
-            for i0, i1, r in getattr(plan, "arcs", []):
+            for i0, i1, r in plan.arcs:
                 self.arc_r[i0 : i1 + 1] = r
                 self.v_curve[i0 : i1 + 1] = np.minimum(self.v_curve[i0 : i1 + 1], self._arc_speed(r))
         else:
@@ -186,8 +183,8 @@ class Navigator:
     def _tight_mask(self, plan: PlanResult) -> np.ndarray:
         """Route samples on (or within ``TIGHT_PAD_M`` of) a stretch closer than the plan's clearance."""
         n = len(self.path)
-        pc = getattr(plan, "path_clearance", None)
-        if pc is None or len(pc) != n or plan.hard_clearance_m >= plan.clearance_m:
+        pc = plan.path_clearance
+        if len(pc) != n or plan.hard_clearance_m >= plan.clearance_m:
             return np.zeros(n, dtype=bool)
         low = pc < plan.clearance_m - 0.01
         if not low.any():
@@ -212,17 +209,6 @@ class Navigator:
         k = int(np.argmin(d))
         self.idx = max(self.idx, lo + k)
         return float(d[k])
-
-    def _lookahead_distance(self, v_now: float) -> float:
-        """How far ahead on the route the steering target lies: shorter on and before a tight stretch.
-
-        Pure pursuit cuts the inside of a bend by roughly the lookahead times the bend angle, and in a
-        tight stretch the obstacle the route bends around is closer than the comfortable clearance.
-        """
-        hi = min(len(self.tight), self.idx + int(TIGHT_LOOK_M / max(self.spacing, 1e-3)) + 1)
-        if self.tight[self.idx : hi].any():
-            return TIGHT_LOOKAHEAD[0] + TIGHT_LOOKAHEAD[1] * v_now
-        return 0.6 + 0.5 * v_now
 
     def _lookahead_point(self, dist: float) -> tuple[np.ndarray, bool]:
         s_target = self.s[self.idx] + dist
@@ -403,7 +389,7 @@ class Navigator:
                 self._replan(t, p, heading_rad)
                 self._project(p)
 
-        look = self._lookahead_distance(v_now)
+        look = 0.6 + 0.5 * v_now
         # a tight arc ahead (a sharp waypoint corner): steered on a short lookahead (ARC_LOOKAHEAD x the
         # arc's radius: the target then lies ~50 deg off the heading on the arc, pure pursuit's curvature is
         # the arc's) with the arc's yaw rate, at the arc's speed

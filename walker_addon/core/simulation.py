@@ -148,7 +148,6 @@ class Simulation:
         d.qpos[:] = q_start
         d.qvel[:] = 0.0
         mujoco.mj_forward(self.sim_model, d)
-        self.qvel0 = d.qvel.copy()
 
         self.ids = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n) for n in BODIES}
         self.foot_ids = {"l": self.ids["foot_l"], "r": self.ids["foot_r"]}

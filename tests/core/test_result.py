@@ -103,3 +103,13 @@ def test_gait_events_ignore_a_landing_bounce():
     other = ~np.tile(cycle, 4)  # the other foot down exactly while this one is up
     assert flight_fraction(np.stack([bouncy, other], axis=1)) == 2 / len(bouncy)
     assert flight_fraction(np.stack([np.tile(cycle, 4), np.tile(~cycle, 4)], axis=1)) == 0.0
+
+
+@pytest.mark.parametrize("fps", [120, 240])
+def test_high_frame_rates_record_every_frame_and_replay(fps):
+    """Above the control rate (83 Hz) a control tick spans several frames: every one is still recorded, at
+    1 / fps spacing, and the result replays bit for bit."""
+    res = simulate(parse_scenario({**SCEN, "max_time_s": 1.5, "fps": fps, "pushes": []}))
+    assert res.n_frames == int(1.5 * fps) + 1
+    assert np.allclose(np.diff(res.frame_time), 1 / fps, atol=res.meta["timestep"])
+    assert replay(res).identical

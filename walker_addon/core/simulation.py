@@ -356,18 +356,16 @@ class Simulation:
         if self.working_set is not None:
             self._refresh_working_set()  # carries ctrl and the applied forces over
             m, d = self.sim_model, self.data
-        # never step past a frame boundary within a tick: frames are recorded exactly
-        nxt = self.frame_steps[self.frame_index + 1] if self.frame_index + 1 < len(self.frame_steps) else None
-        if nxt is not None and self.step < nxt < self.step + k:
-            k1 = int(nxt - self.step)
+        # never step past a frame boundary within a tick: frames are recorded exactly (above ~83 fps a tick
+        # holds several of them)
+        fs, n_frames = self.frame_steps, len(self.frame_steps)
+        while k > 0:
+            nxt = fs[self.frame_index + 1] if self.frame_index + 1 < n_frames else None
+            k1 = int(nxt - self.step) if nxt is not None and self.step < nxt < self.step + k else k
             mujoco.mj_step(m, d, nstep=k1)
             self.step += k1
             self._record_frames()
             k -= k1
-        if k > 0:
-            mujoco.mj_step(m, d, nstep=k)
-            self.step += k
-            self._record_frames()
 
     def _record_frames(self) -> None:
         d = self.data

@@ -31,6 +31,15 @@ RING = [
             },
             "start",
         ),
+        # no goal, but the standing walker's body (half-width 0.25 m at 1.75 m) would stand in a cylinder
+        (
+            {"obstacles": [{"shape": "cylinder", "center": [0.45, 0.0], "radius": 0.25}]},
+            "would overlap obstacles[0]",
+        ),
+        (
+            {"obstacles": [{"shape": "cylinder", "center": [0.0, 0.0], "radius": 0.3}]},
+            "start (0.00, 0.00) is inside",
+        ),
     ],
 )
 def test_unreachable_reported_before_walking(doc, needle):
@@ -41,9 +50,20 @@ def test_unreachable_reported_before_walking(doc, needle):
     assert elapsed < 1.0
     res = simulate(sc)
     s = res.summary
-    assert s["status"] == "unreachable" and not s["reached_goal"] and s["sim_steps"] == 0
+    assert s["status"] == "unreachable" and not s["reached_goal"] and s["sim_steps"] == 0, s["message"]
     assert needle in s["message"], s["message"]
     assert sim.done and sim.status == "unreachable"
+
+
+def test_a_start_just_clear_of_an_obstacle_walks():
+    """The start check refuses only an overlapping body: 0.3 m of clear floor at the side is enough."""
+    doc = {
+        "version": 1,
+        "max_time_s": 1.0,
+        "obstacles": [{"shape": "box", "center": [0.0, 0.55], "size": [1, 0.5, 1]}],
+    }
+    s = simulate(parse_scenario(doc)).summary
+    assert s["status"] == "timeout" and s["sim_steps"] > 0, s["message"]
 
 
 def test_plan_goes_around_an_obstacle_on_the_line():

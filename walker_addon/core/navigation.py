@@ -115,6 +115,32 @@ TURN_RADIUS_M = 1.5
 YAW_RATE_WALK_MAX = 0.6
 
 
+def start_overlap(scenario: Scenario) -> str:
+    """Why the walker cannot start where the scenario puts it (its standing body would stand in an obstacle:
+    within its half-width, shoulders and hanging arms, of the start), or "" when the start is clear."""
+    if not scenario.obstacles:
+        return ""
+    from .planner import half_width_for_height
+    from .planner.geometry import footprint, point_in_polygon, point_segment_distance
+
+    need = half_width_for_height(scenario.walker.height_m)
+    p = np.array([scenario.start.position], dtype=float)
+    where = f"({p[0, 0]:.2f}, {p[0, 1]:.2f})"
+    for i, ob in enumerate(scenario.obstacles):
+        poly = footprint(ob)
+        if np.any(p[0] < poly.min(axis=0) - need) or np.any(p[0] > poly.max(axis=0) + need):
+            continue
+        if point_in_polygon(p, poly)[0]:
+            return f"start {where} is inside obstacles[{i}]"
+        d = float(point_segment_distance(np.repeat(p, len(poly), 0), poly, np.roll(poly, -1, 0)).min())
+        if d < need:
+            return (
+                f"the walker standing at the start {where} would overlap obstacles[{i}] ({d:.2f} m from it; "
+                f"its body needs {need:.2f} m)"
+            )
+    return ""
+
+
 def make_navigator(scenario: Scenario, body: Body):
     """No goal: walk straight ahead. A goal: plan around the obstacles and follow the plan."""
     if scenario.goal is None:

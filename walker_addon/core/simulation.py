@@ -19,7 +19,7 @@ from .. import __version__
 from .anthropometry import body_dimensions
 from .character import BODIES, build_model, servo_gains, standing_qpos
 from .controller import Command, Measured, WalkController, wrap
-from .navigation import make_navigator
+from .navigation import make_navigator, start_overlap
 from .result import Result, model_to_bytes
 from .scenario import Scenario
 
@@ -217,6 +217,8 @@ class Simulation:
         self._com_vel = np.zeros(3)
         if self.navigator.unreachable:
             self._finish("unreachable", self.navigator.message)
+        elif blocked := start_overlap(scenario):
+            self._finish("unreachable", blocked)
 
     # ------------------------------------------------------------------------------------------------
     def _use_model(self, sim_model: mujoco.MjModel, state: np.ndarray | None) -> None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -65,7 +66,30 @@ def _check_output(path: str, what: str) -> Path:
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.exists():
         raise UsageError(f"{what}: folder {parent} does not exist")
+    if not parent.is_dir():
+        raise UsageError(f"{what}: {parent} is a file, not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise UsageError(f"{what}: folder {parent} is not writable")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise UsageError(f"{what}: {p} exists and is not writable")
     return p
+
+
+def _check_distinct(paths: list[tuple[str, Path | None]]) -> None:
+    """No output may overwrite the scenario it was made from, or another output of the same run."""
+    seen: dict[Path, str] = {}
+    for what, p in paths:
+        if p is None:
+            continue
+        key = p.resolve()
+        if key in seen:
+            raise UsageError(f"{what}: {p} is the same file as {seen[key]}")
+        seen[key] = what
+
+
+def _staged(path: Path) -> Path:
+    """A temporary name beside ``path`` (same folder: the final rename is atomic), keeping its suffix."""
+    return path.with_name(f".{path.stem}.{os.getpid()}.part{path.suffix}")
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -80,6 +104,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     plot_path = _check_output(args.plot, "--plot") if args.plot else None
     if plot_path is not None and plot_path.suffix.lower() != ".png":
         raise UsageError(f"--plot: the map is written as PNG; give a .png path, got {plot_path.name}")
+    src = Path(args.scenario) if args.scenario is not None else None
+    _check_distinct(
+        [("the scenario", src), ("-o/--output", out), ("--summary", summary_path), ("--plot", plot_path)]
+    )
 
     from .core.simulation import Simulation
 
@@ -90,16 +118,33 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     finally:
         bar.close()
     assert result is not None
-    # write everything to temporary names first: nothing half-written if a later step fails
-    result.save(out)
-    if summary_path is not None:
-        tmp = summary_path.with_name(f".{summary_path.name}.tmp")
-        tmp.write_text(json.dumps(result.summary, indent=2, sort_keys=True) + "\n", encoding="utf-8")
-        tmp.replace(summary_path)
-    if plot_path is not None:
-        from .plot import plot_result
+    # write everything to temporary names first, then rename them all: nothing half-written, and no output
+    # replaced, if any step fails
+    staged: list[tuple[Path, Path]] = []
+    try:
+        staged.append((result.save(_staged(out)), out))
+        if summary_path is not None:
+            tmp = _staged(summary_path)
+            staged.append((tmp, summary_path))
+            tmp.write_text(json.dumps(result.summary, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+        if plot_path is not None:
+            from .plot import plot_result
 
-        plot_result(result, plot_path)
+            tmp = _staged(plot_path)
+            staged.append((tmp, plot_path))
+            plot_result(result, tmp)
+        for tmp, final in staged:
+            os.replace(tmp, final)
+    except OSError as e:
+        for tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+        raise UsageError(
+            f"cannot write the outputs ({e.strerror or e}: {e.filename}); nothing written"
+        ) from None
+    except BaseException:
+        for tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+        raise
     print(json.dumps(result.summary, sort_keys=True))
     if not args.quiet:
         s = result.summary
@@ -147,9 +192,13 @@ def cmd_model(args: argparse.Namespace) -> int:
     xml = spec.to_xml()
     if args.output:
         p = _check_output(args.output, "-o/--output")
-        tmp = p.with_name(f".{p.name}.tmp")
-        tmp.write_text(xml, encoding="utf-8")
-        tmp.replace(p)
+        tmp = _staged(p)
+        try:
+            tmp.write_text(xml, encoding="utf-8")
+            tmp.replace(p)
+        except OSError as e:
+            tmp.unlink(missing_ok=True)
+            raise UsageError(f"-o/--output: cannot write {p} ({e.strerror or e})") from None
         print(f"wrote {p}", file=sys.stderr)
     else:
         sys.stdout.write(xml)

@@ -53,6 +53,44 @@ def test_invalid_scenario_exit_2_one_line_no_file(tmp_path, content, needle):
     assert list(tmp_path.iterdir()) == [sc]
 
 
+def test_outputs_never_overwrite_the_scenario_or_each_other(tmp_path):
+    sc = tmp_path / "s.json"
+    text = json.dumps({"version": 1, "max_time_s": 0.5})
+    sc.write_text(text)
+    for args, needle in (
+        (["-o", str(sc)], "-o/--output"),
+        (["-o", str(tmp_path / "r.npz"), "--summary", str(sc)], "--summary"),
+        (["-o", str(tmp_path / "r.npz"), "--summary", str(tmp_path / "r.npz")], "same file as -o/--output"),
+    ):
+        p = run("simulate", str(sc), *args, "--quiet")
+        lines = p.stderr.strip().splitlines()
+        assert p.returncode == 2 and len(lines) == 1 and needle in lines[0], p.stderr
+        assert sc.read_text() == text and sorted(tmp_path.iterdir()) == [sc]
+
+
+def test_an_output_that_cannot_be_written_leaves_nothing(tmp_path, monkeypatch, capsys):
+    """Writing the map fails after the result and the summary are written (a full disk): neither is left
+    behind (everything is staged, then renamed together), an earlier result is kept as it was, exit 2."""
+    import walker_addon.plot
+    from walker_addon.__main__ import main
+
+    def full_disk(result, path):
+        raise OSError(28, "No space left on device", str(path))
+
+    monkeypatch.setattr(walker_addon.plot, "plot_result", full_disk)
+    sc = tmp_path / "s.json"
+    sc.write_text(json.dumps({"version": 1, "max_time_s": 0.5}))
+    out = tmp_path / "r.npz"
+    out.write_bytes(b"an earlier result")
+    args = ["simulate", str(sc), "-o", str(out), "--summary", str(tmp_path / "x.json")]
+    rc = main([*args, "--plot", str(tmp_path / "m.png"), "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "nothing written" in err and len(err.strip().splitlines()) == 1, err
+    assert out.read_bytes() == b"an earlier result" and sorted(tmp_path.iterdir()) == [out, sc]
+    p = run("simulate", str(sc), "-o", str(out), "--summary", str(sc / "x.json"), "--quiet")
+    assert p.returncode == 2 and "is a file, not a folder" in p.stderr, p.stderr
+
+
 def test_missing_file_and_bad_replay_input(tmp_path):
     p = run("simulate", str(tmp_path / "nope.json"), "-o", str(tmp_path / "r.npz"))
     assert p.returncode == 2 and "not found" in p.stderr

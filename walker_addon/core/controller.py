@@ -97,14 +97,15 @@ PLAN_SPEED_CAP_MPS = 1.42
 # before touch-down fed into the capture point. It is used in steady straight walking (straight, at the speed set
 # point, for FF_STEADY_S; fading in and out at FF_RATE per second) and fades in over walking speeds (in
 # sqrt(g x leg length)) from FF_VHAT0 to FF_VHAT0 + 0.1 and out from FF_VHAT1 - FF_FADE_OUT to FF_VHAT1. Outside that
-# envelope it cost more than it gave (measured: slower, it bent the knee at landing; faster, the smallest
-# characters fell; in manoeuvres, the navigation suite fell more often). Then the share of each touch-down's
+# envelope it cost more than it gave (measured: slower, it bent the knee at landing; in manoeuvres, the navigation
+# suite fell more often). At 0.47-0.5 the smallest characters fell with it unless they step as FAST_* says; above
+# 0.53 it is untested (faster than 1.4 m/s for 1.5 m) and fades out. Then the share of each touch-down's
 # measurement learnt, and the forward speed (m/s) below which nothing is learnt.
 ANGMOM_FF = 1.0
 FF_STEADY_S = 2.0
 FF_RATE = 1.0
 FF_VHAT0 = 0.2
-FF_VHAT1 = 0.49
+FF_VHAT1 = 0.55
 FF_FADE_OUT = 0.02
 ANGMOM_RATE = 0.3
 ANGMOM_LEARN_MPS = 0.3
@@ -112,6 +113,21 @@ ANGMOM_LEARN_MPS = 0.3
 FF_PLAN_CAP_FR = 0.55
 FF_PLAN_CAP_MPS = 1.7
 PELVIS_DROP = 0.012  # body heights: the pelvis at mid-stance sits this far below the straight legs' reach
+# Brisk walking: set points above FAST_VHAT0 sqrt(g x leg length) (fully from FAST_VHAT0 + FAST_RAMP; the 1.5 m
+# character at 1.4 m/s is at 0.50, 1.55-1.65 m at 0.49-0.48) step with these instead of STEP_GAIN_FWD, STEP_MARGIN
+# and K_SPEED, and the pelvis dip is bounded so that its vertical acceleration (top and bottom of the dip) stays
+# under FAST_DIP_ACCEL g. There the angular-momentum correction stays on (FF_VHAT1): with the usual gains it made
+# the steps alternate long and short and the walker fell (2-4 of 8 seeds, 1.5 m at 1.4 m/s), and without it that
+# walk made 0.76 of the set point. Measured at 1.4 m/s, 1.5-1.65 m, 8-14 seeds each: a forward gain of 0.6-0.65
+# damps the alternation (0.7, 0.758: falls); a margin of 0.12 m is the longest that never fell (0.13: 3 falls in
+# 24); K_SPEED 0.1 (0.141: as fast, 0.06: 8 falls in 24); the body left the ground after each touch-down (flight
+# 7-8 % of the time, falls) unless the dip is bounded (0.38 g: 2 falls in 24, 0.35 g: none in 56).
+FAST_VHAT0 = 0.47
+FAST_RAMP = 0.02
+FAST_GAIN_FWD = 0.6
+FAST_MARGIN = 0.12
+FAST_K_SPEED = 0.1
+FAST_DIP_ACCEL = 0.35
 
 
 def wrap(a: float) -> float:
@@ -587,13 +603,16 @@ class WalkController:
             # split into the walking direction and sideways; correct each partly (the prediction is a model)
             mc0, ms0 = math.cos(st.yaw), math.sin(st.yaw)
             ef, el = mc0 * ex + ms0 * ey, -ms0 * ex + mc0 * ey
-            ef *= STEP_GAIN_FWD
+            fast = self._fast_share()
+            ef *= STEP_GAIN_FWD + fast * (FAST_GAIN_FWD - STEP_GAIN_FWD)
             el *= STEP_GAIN_LAT
             dx, dy = mc0 * ef - ms0 * el, ms0 * ef + mc0 * el
             # and a little short of it: the capture point must stay ahead of the next sole's heel whatever
             # the landing costs; speed feedback: a walker slower than wanted steps shorter (and so speeds up)
             vf = mc0 * m.com_vel[0] + ms0 * m.com_vel[1]
-            mg = STEP_MARGIN * min(1.0, max(0.0, vf) / 1.0) + K_SPEED * max(0.0, self.cmd_speed - vf)
+            margin = STEP_MARGIN + fast * (FAST_MARGIN - STEP_MARGIN)
+            k_speed = K_SPEED + fast * (FAST_K_SPEED - K_SPEED)
+            mg = margin * min(1.0, max(0.0, vf) / 1.0) + k_speed * max(0.0, self.cmd_speed - vf)
             nominal.x, nominal.y = base[0] + dx - mg * mc0, base[1] + dy - mg * ms0
             self._plan_shift = (dx, dy)
             self._keep_feet_apart(nominal, st, tel.stance)
@@ -619,6 +638,11 @@ class WalkController:
         l_end = self.l_end_norm * self.b.mass * v * self.b.height
         d = -gain * (l_end - lp) * self.omega / (self.b.mass * G)  # -(change) / (m z omega), z = g / omega^2
         return xi[0] + d * cy, xi[1] + d * sy
+
+    def _fast_share(self) -> float:
+        """How much of the brisk-walking settings (FAST_*) are in use (0-1), from the speed set point."""
+        v_hat = self.speed / math.sqrt(G * self.L)
+        return min(1.0, max(0.0, (v_hat - FAST_VHAT0) / FAST_RAMP))
 
     def _ff_share(self) -> float:
         """How much of the angular-momentum correction is in use now (0-1): steady straight walking, within
@@ -964,5 +988,8 @@ class WalkController:
         reach = 0.97 * self.leg
         z_ds = self.b.ankle_height + math.sqrt(max(0.0, reach * reach - half * half)) + 0.01 * self.speed
         dip = DIP_SCALE * max(0.0, top - z_ds)
+        # brisk walking: the dip's vertical acceleration (0.5 dip (2 pi / T)^2 at its top and bottom) stays bounded
+        wp = 2.0 * math.pi / sp.step_time_s
+        dip -= self._fast_share() * max(0.0, dip - 2.0 * FAST_DIP_ACCEL * G / (wp * wp))
         ph = 2.0 * math.pi * tel.step_time / sp.step_time_s
         return top - dip * 0.5 * (1.0 + math.cos(ph))

@@ -35,6 +35,19 @@ def _torso_yaw_deg(res) -> np.ndarray:
     )
 
 
+def _speed_between(res, t0: float, t1: float) -> float:
+    i, j = np.searchsorted(res.frame_time, [t0, t1])
+    return float(np.hypot(*(res.com[j, :2] - res.com[i, :2])) / (res.frame_time[j] - res.frame_time[i]))
+
+
+def test_gets_up_to_speed_within_a_few_steps():
+    """From standing, a straight walk asked for at 1.3 m/s is at 0.8 of it 4-6 s in and 0.88 6-8 s in (a held
+    command is reached at 0.5 m/s^2: was 0.65 and 0.82 at 0.29 m/s^2)."""
+    res = _walk(1.3, seconds=8.5)
+    assert _speed_between(res, 4.0, 6.0) >= 0.75 * 1.3
+    assert _speed_between(res, 6.0, 8.0) >= 0.86 * 1.3
+
+
 @pytest.mark.parametrize("seed", [0, 3])
 @pytest.mark.parametrize("height", [1.5, 1.9])
 @pytest.mark.parametrize("speed", [0.6, 1.0, 1.4])

@@ -63,7 +63,15 @@ STEP_GAIN_FWD = 0.758  # share of the predicted capture-point error taken up by 
 STEP_GAIN_LAT = 0.9
 PATH_GAIN = 0.3  # share of the sideways drift off the walking line corrected per step
 K_SPEED = 0.141  # s: footstep shortening per m/s of missing speed
-ACCEL = 0.290  # m/s^2: the gait's speed set point changes at most this fast
+ACCEL = (
+    0.290  # m/s^2: the gait's speed set point rises at most this fast after a speed the navigator ramps ...
+)
+# ... and this fast to a commanded speed held constant for CMD_HELD_S (a straight walk asked for at once): people
+# reach their walking speed within a few steps (at 0.29 m/s^2 it took 10 s; the navigation suite's walks, whose
+# speed the navigator ramps itself, are tuned to the slower rate: at 0.5 everywhere they fell or touched
+# obstacles more often, 360-363 of 378 reached against 375)
+ACCEL_HELD = 0.5
+CMD_HELD_S = 0.5
 ADJUST_STOP_S = 0.08  # s before touch-down after which the swing target stays put
 SPEED_LEAD = 1.333  # m/s: how far the gait's speed set point may lead the body's
 MAX_REACH = 0.75  # leg lengths: the longest step ahead of the stance ankle
@@ -256,6 +264,8 @@ class WalkController:
         self.ff_now = 0.0  # the angular-momentum correction in use: 1 in steady straight walking, else 0
         self.steady_s = 0.0
         self._last_cmd_speed = 0.0
+        self._cmd_prev = 0.0
+        self._cmd_held_s = 0.0
         self._l_pitch = 0.0
         self._v_fwd = 0.0
 
@@ -385,7 +395,13 @@ class WalkController:
         self.cmd = cmd
         tel = self.tel
         want = 0.0 if cmd.stop else max(0.0, cmd.speed_mps)
-        acc = ACCEL * dt if tel.phase == "walk" else 0.0
+        # a commanded speed held constant (a straight walk asked for at once) is reached at ACCEL_HELD; one the
+        # navigator ramps itself is followed at ACCEL
+        held = abs(cmd.speed_mps - self._cmd_prev) < 1e-9 and abs(cmd.yaw_rate_rps) < ADAPT_YAW_MAX
+        self._cmd_held_s = self._cmd_held_s + dt if held else 0.0
+        self._cmd_prev = cmd.speed_mps
+        rate = ACCEL_HELD if self._cmd_held_s >= CMD_HELD_S else ACCEL
+        acc = rate * dt if tel.phase == "walk" else 0.0
         dec = DECEL * dt if tel.phase == "walk" else 0.0
         self.speed += max(-dec, min(acc, want - self.speed))
         self.cmd_speed = self.speed

@@ -3,7 +3,7 @@
 Straight walks are asserted at 0.6/1.0/1.4 m/s for 1.5 and 1.9 m characters and two seeds (another seed starts
 the body drifting and the arms off their pose): within 5 % of the commanded speed at 0.6 and 1.0 m/s; at 1.4 m/s
 the 1.9 m character within 10 % too (today 0.93) and the 1.5 m one (walking at 0.5 sqrt(g x leg length), with the
-controller's brisk-walking settings) at least 0.84 (today 0.87) - short of the issue's 10 %; see the walking issue's
+controller's brisk-walking settings) at least 0.84 (today 0.88) - short of the issue's 10 %; see the walking issue's
 notes.
 """
 

@@ -232,3 +232,20 @@ def test_live_preview_pose_matches_the_simulation(character, walker):
     for bone in character.pose.bones:
         k = names.index(co.BODY_FOR_BONE[bone.name])
         assert np.linalg.norm(np.array(character.matrix_world @ bone.head) - xpos[k]) < 1e-4, bone.name
+
+
+def test_bake_at_a_high_scene_frame_rate_keys_every_frame(character, walker):
+    """At 120 fps (above the 83 Hz control rate) every frame of the run is simulated, baked and keyed."""
+    scene = bpy.context.scene
+    scene.render.fps = 120
+    walker.max_time_s = 1.5
+    assert bpy.ops.walker.generate() == {"FINISHED"}
+    res = operators.kept_run(scene).result
+    assert res.n_frames == int(1.5 * 120) + 1
+    assert bpy.ops.walker.bake() == {"FINISHED"}
+    fc = bake.action_fcurves(character.animation_data.action, character)[0]
+    assert len(fc.keyframe_points) == res.n_frames
+    scene.frame_set(scene.frame_start + res.n_frames - 1)
+    bone = character.pose.bones["torso"]
+    p = np.array(character.matrix_world @ bone.head)
+    assert np.linalg.norm(p - res.body_xpos[-1, res.body_index(co.BODY_FOR_BONE[bone.name])]) < 1e-4

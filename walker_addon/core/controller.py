@@ -63,13 +63,11 @@ STEP_GAIN_FWD = 0.758  # share of the predicted capture-point error taken up by 
 STEP_GAIN_LAT = 0.9
 PATH_GAIN = 0.3  # share of the sideways drift off the walking line corrected per step
 K_SPEED = 0.141  # s: footstep shortening per m/s of missing speed
-ACCEL = (
-    0.290  # m/s^2: the gait's speed set point rises at most this fast after a speed the navigator ramps ...
-)
-# ... and this fast to a commanded speed held constant for CMD_HELD_S (a straight walk asked for at once): people
-# reach their walking speed within a few steps (at 0.29 m/s^2 it took 10 s; the navigation suite's walks, whose
-# speed the navigator ramps itself, are tuned to the slower rate: at 0.5 everywhere they fell or touched
-# obstacles more often, 360-363 of 378 reached against 375)
+# m/s^2: the gait's speed set point rises at most ACCEL_HELD towards a commanded speed held constant for CMD_HELD_S
+# (a straight walk asked for at once: people reach their walking speed within a few steps; at ACCEL it took 10 s),
+# and at most ACCEL after a speed the navigator ramps itself (the navigation suite is tuned to that rate: at
+# ACCEL_HELD everywhere its walks fell or touched obstacles more often, 360-363 of 378 reached against 375)
+ACCEL = 0.290
 ACCEL_HELD = 0.5
 CMD_HELD_S = 0.5
 ADJUST_STOP_S = 0.08  # s before touch-down after which the swing target stays put

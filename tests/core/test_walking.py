@@ -236,3 +236,19 @@ def test_angular_momentum_correction_moves_the_capture_point_back_by_what_is_to_
     d = -ANGMOM_FF * (l_end + 3.0) * ctl.omega / (ctl.b.mass * G)
     assert d < 0.0
     assert (x, y) == pytest.approx((d * c, d * s), abs=1e-12)
+
+
+@pytest.mark.parametrize("force_y", [100.0, -100.0])
+def test_recovers_from_sideways_pushes_in_every_phase(force_y):
+    """A 100 N sideways push for 0.2 s (20 N*s) at 1.3 m/s, at four phases of a step: the walker steps and keeps
+    walking. Pushed towards its stance foot it hurries the step so that the stance foot can step out (without
+    that it fell at two of these eight)."""
+    for t in (9.0, 9.15, 9.3, 9.45):
+        doc = {
+            "version": 1,
+            "walker": {"speed_mps": 1.3},
+            "max_time_s": t + 5.0,
+            "pushes": [{"time_s": t, "body": "torso", "force_n": [0.0, force_y, 0.0], "duration_s": 0.2}],
+        }
+        s = Simulation(parse_scenario(doc)).run().summary
+        assert s["status"] == "timeout" and not s["fell"], (t, s["message"])

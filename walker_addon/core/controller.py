@@ -70,6 +70,19 @@ K_SPEED = 0.141  # s: footstep shortening per m/s of missing speed
 ACCEL = 0.290
 ACCEL_HELD = 0.5
 CMD_HELD_S = 0.5
+# Hurried steps (pushed sideways): when the measured capture point leaves the stance sole on its outer side, where
+# the swing foot cannot step (it never crosses the stance foot's line), the step's clock runs up to 1 + HURRY_RATE
+# times faster, so the swing foot lands beside the stance foot and the stance foot can step out; when it runs
+# towards the swing side more than HURRY_WIDE_M beyond a step's width, up to 1 + HURRY_WIDE_RATE (faster, the
+# foot landed short of its wide target); fully HURRY_M beyond those bounds. Footsteps go out sideways up to LAT_MAX
+# leg lengths. Measured with 0.2 s sideways pushes at four phases of a step: falls at 100-200 N went from 13 to 9 of
+# 24 at 1.0 m/s, 13 to 5 at 1.3 m/s, 17 to 14 at 0.6 m/s; pushes from the front or behind, straight walks and the
+# navigation suite (375/378) as before.
+HURRY_RATE = 1.0
+HURRY_WIDE_M = 0.2
+HURRY_WIDE_RATE = 0.5
+HURRY_M = 0.05
+LAT_MAX = 0.75
 ADJUST_STOP_S = 0.08  # s before touch-down after which the swing target stays put
 SPEED_LEAD = 1.333  # m/s: how far the gait's speed set point may lead the body's
 MAX_REACH = 0.75  # leg lengths: the longest step ahead of the stance ankle
@@ -485,7 +498,7 @@ class WalkController:
                 tel.step_index = 0
                 zmp = self.feet[tel.stance].cop()
         else:
-            tel.step_time += dt
+            tel.step_time += dt * (1.0 + self._hurry(m))
             sp = tel.plan or plan
             T = sp.step_time_s
             t_sw = T - sp.double_support_s
@@ -653,6 +666,21 @@ class WalkController:
         d = -gain * (l_end - lp) * self.omega / (self.b.mass * G)  # -(change) / (m z omega), z = g / omega^2
         return xi[0] + d * cy, xi[1] + d * sy
 
+    def _hurry(self, m: Measured) -> float:
+        """How much to hurry the step (0-1): the measured capture point has left the stance sole on its outer
+        side (pushed towards the stance foot), where the swing foot cannot step (it does not cross the stance
+        foot's line): it lands sooner, beside the stance foot, so that the stance foot can step out."""
+        st = self.feet[self.tel.stance]
+        w = self.omega
+        xi = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)
+        side = 1.0 if self.tel.stance == "r" else -1.0  # the swing side, in the stance foot's lateral axis
+        lat = side * (-math.sin(st.yaw) * (xi[0] - st.x) + math.cos(st.yaw) * (xi[1] - st.y))
+        out = -0.5 * self.b.foot_width - lat  # beyond the sole's outer edge
+        # or falling towards the swing side much further than a step's width: the swing foot is needed there soon
+        wide = lat - 2.0 * self.half_width - HURRY_WIDE_M
+        k = lambda e: min(1.0, max(0.0, e / HURRY_M))  # noqa: E731
+        return max(HURRY_RATE * k(out), HURRY_WIDE_RATE * k(wide))
+
     def _fast_share(self) -> float:
         """How much of the brisk-walking settings (FAST_*) are in use (0-1), from the speed set point."""
         v_hat = self.speed / math.sqrt(G * self.L)
@@ -672,7 +700,7 @@ class WalkController:
         dx, dy = f.x - st.x, f.y - st.y
         fx, fy = c * dx + s * dy, -s * dx + c * dy
         side = 1.0 if stance == "r" else -1.0  # the swing foot is to the left of a right stance foot
-        lat = max(0.05, min(0.6 * self.L, side * fy))
+        lat = max(0.05, min(LAT_MAX * self.L, side * fy))
         fx = max(-0.4 * self.L, min(MAX_REACH * self.L, fx))
         # nor do the soles overlap (turned feet: a heel or toes reach across): the step goes out sideways
         # until they are SOLE_GAP apart

@@ -70,19 +70,21 @@ K_SPEED = 0.141  # s: footstep shortening per m/s of missing speed
 ACCEL = 0.290
 ACCEL_HELD = 0.5
 CMD_HELD_S = 0.5
-# Hurried steps (pushed sideways): when the measured capture point leaves the stance sole on its outer side, where
-# the swing foot cannot step (it never crosses the stance foot's line), the step's clock runs up to 1 + HURRY_RATE
-# times faster, so the swing foot lands beside the stance foot and the stance foot can step out; when it runs
-# towards the swing side more than HURRY_WIDE_M beyond a step's width, up to 1 + HURRY_WIDE_RATE (faster, the
-# foot landed short of its wide target); fully HURRY_M beyond those bounds. Footsteps go out sideways up to LAT_MAX
-# leg lengths. Measured with 0.2 s sideways pushes at four phases of a step: falls at 100-200 N went from 13 to 9 of
-# 24 at 1.0 m/s, 13 to 5 at 1.3 m/s, 17 to 14 at 0.6 m/s; pushes from the front or behind, straight walks and the
-# navigation suite (375/378) as before.
+# Hurried steps (pushed sideways, walking straight): when the measured capture point leaves the stance sole on its
+# outer side, where the swing foot cannot step (it never crosses the stance foot's line), the step's clock runs up to
+# 1 + HURRY_RATE times faster, so the swing foot lands beside the stance foot and the stance foot can step out; when
+# it runs towards the swing side more than HURRY_WIDE_M beyond a step's width, up to 1 + HURRY_WIDE_RATE (faster, the
+# foot landed short of its wide target); fully HURRY_M beyond those bounds. Not while turning (the capture point
+# runs wide of the feet there by design: in the navigation suite's curves it hurried steps and walks fell).
+# Footsteps go out sideways up to LAT_MAX leg lengths (0.75 made navigation walks fall). Measured with 0.2 s
+# sideways pushes of 100-200 N at four phases of a step: falls went from 13 to 6 of 24 at 1.3 m/s, 13 to 10 at
+# 1.0 m/s, 17 to 14 at 0.6 m/s; pushes from the front or behind and straight walks as before, the navigation suite
+# 376/378 (was 375).
 HURRY_RATE = 1.0
 HURRY_WIDE_M = 0.2
 HURRY_WIDE_RATE = 0.5
 HURRY_M = 0.05
-LAT_MAX = 0.75
+LAT_MAX = 0.6
 ADJUST_STOP_S = 0.08  # s before touch-down after which the swing target stays put
 SPEED_LEAD = 1.333  # m/s: how far the gait's speed set point may lead the body's
 MAX_REACH = 0.75  # leg lengths: the longest step ahead of the stance ankle
@@ -670,6 +672,8 @@ class WalkController:
         """How much to hurry the step (0-1): the measured capture point has left the stance sole on its outer
         side (pushed towards the stance foot), where the swing foot cannot step (it does not cross the stance
         foot's line): it lands sooner, beside the stance foot, so that the stance foot can step out."""
+        if abs(self.cmd.yaw_rate_rps) >= ADAPT_YAW_MAX:
+            return 0.0  # turning: the capture point runs wide of the feet by design
         st = self.feet[self.tel.stance]
         w = self.omega
         xi = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)

@@ -120,23 +120,18 @@ def start_overlap(scenario: Scenario) -> str:
     within its half-width, shoulders and hanging arms, of the start), or "" when the start is clear."""
     if not scenario.obstacles:
         return ""
-    from .planner import half_width_for_height
-    from .planner.geometry import footprint, point_in_polygon, point_segment_distance
+    from .planner import ObstacleMap, half_width_for_height
 
     need = half_width_for_height(scenario.walker.height_m)
-    p = np.array([scenario.start.position], dtype=float)
-    where = f"({p[0, 0]:.2f}, {p[0, 1]:.2f})"
-    for i, ob in enumerate(scenario.obstacles):
-        poly = footprint(ob)
-        if np.any(p[0] < poly.min(axis=0) - need) or np.any(p[0] > poly.max(axis=0) + need):
-            continue
-        if point_in_polygon(p, poly)[0]:
-            return f"start {where} is inside obstacles[{i}]"
-        d = float(point_segment_distance(np.repeat(p, len(poly), 0), poly, np.roll(poly, -1, 0)).min())
+    x, y = scenario.start.position
+    ids, dist, _ = ObstacleMap(scenario.obstacles).distances((x, y), need)  # signed: negative inside
+    for i, d in sorted(zip(ids.tolist(), dist.tolist(), strict=True)):
+        if d < 0.0:
+            return f"start ({x:.2f}, {y:.2f}) is inside obstacles[{i}]"
         if d < need:
             return (
-                f"the walker standing at the start {where} would overlap obstacles[{i}] ({d:.2f} m from it; "
-                f"its body needs {need:.2f} m)"
+                f"the walker standing at the start ({x:.2f}, {y:.2f}) would overlap obstacles[{i}] ({d:.2f} m "
+                f"from it; its body needs {need:.2f} m)"
             )
     return ""
 

@@ -276,8 +276,7 @@ class WalkController:
         self.l_end_norm = 0.0
         self.ff_now = 0.0  # the angular-momentum correction in use: 1 in steady straight walking, else 0
         self.steady_s = 0.0
-        self._last_cmd_speed = 0.0
-        self._cmd_prev = 0.0
+        self._last_cmd_speed = 0.0  # the previous tick's commanded speed
         self._cmd_held_s = 0.0
         self._l_pitch = 0.0
         self._v_fwd = 0.0
@@ -410,9 +409,8 @@ class WalkController:
         want = 0.0 if cmd.stop else max(0.0, cmd.speed_mps)
         # a commanded speed held constant (a straight walk asked for at once) is reached at ACCEL_HELD; one the
         # navigator ramps itself is followed at ACCEL
-        held = abs(cmd.speed_mps - self._cmd_prev) < 1e-9 and abs(cmd.yaw_rate_rps) < ADAPT_YAW_MAX
+        held = abs(cmd.speed_mps - self._last_cmd_speed) < 1e-9 and abs(cmd.yaw_rate_rps) < ADAPT_YAW_MAX
         self._cmd_held_s = self._cmd_held_s + dt if held else 0.0
-        self._cmd_prev = cmd.speed_mps
         rate = ACCEL_HELD if self._cmd_held_s >= CMD_HELD_S else ACCEL
         acc = rate * dt if tel.phase == "walk" else 0.0
         dec = DECEL * dt if tel.phase == "walk" else 0.0
@@ -535,9 +533,13 @@ class WalkController:
         self.com_offset = None
         return pelvis, q
 
-    def _capture_point_outside(self, m: Measured) -> bool:
+    def _xi_measured(self, m: Measured) -> tuple[float, float]:
+        """The measured capture point: centre of mass + velocity / omega (horizontal)."""
         w = self.omega
-        xi = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)
+        return m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w
+
+    def _capture_point_outside(self, m: Measured) -> bool:
+        xi = self._xi_measured(m)
         c = self._clip_to_support(xi)
         return math.hypot(xi[0] - c[0], xi[1] - c[1]) > RECOVERY_MARGIN_M
 
@@ -545,8 +547,7 @@ class WalkController:
         """From standing straight into single support on the foot nearer the capture point; the other foot
         steps (the plan is a closing step, moved by the stepping strategy to where the body needs it)."""
         tel = self.tel
-        w = self.omega
-        xi = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)
+        xi = self._xi_measured(m)
         dl = math.hypot(xi[0] - self.feet["l"].x, xi[1] - self.feet["l"].y)
         dr = math.hypot(xi[0] - self.feet["r"].x, xi[1] - self.feet["r"].y)
         tel.stance = "l" if dl < dr else "r"
@@ -601,8 +602,7 @@ class WalkController:
         xi_end = (xi_end_plan[0] + self._plan_shift[0], xi_end_plan[1] + self._plan_shift[1])
         rem = T - tel.step_time
         w = self.omega
-        xi_m = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)  # the measured capture point
-        xi_m = self._angmom_ahead(m, st, xi_m)
+        xi_m = self._angmom_ahead(m, st, self._xi_measured(m))
         xi_now = xi_m
         # the stance foot's centre of pressure rolls from heel to toe; the capture-point law shifts that roll
         h, t = st.heel_toe()
@@ -675,8 +675,7 @@ class WalkController:
         if abs(self.cmd.yaw_rate_rps) >= ADAPT_YAW_MAX:
             return 0.0  # turning: the capture point runs wide of the feet by design
         st = self.feet[self.tel.stance]
-        w = self.omega
-        xi = (m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w)
+        xi = self._xi_measured(m)
         side = 1.0 if self.tel.stance == "r" else -1.0  # the swing side, in the stance foot's lateral axis
         lat = side * (-math.sin(st.yaw) * (xi[0] - st.x) + math.cos(st.yaw) * (xi[1] - st.y))
         out = -0.5 * self.b.foot_width - lat  # beyond the sole's outer edge
@@ -743,9 +742,8 @@ class WalkController:
         landed = Foot(a[0], a[1], m.foot_yaw[sw], tg.roll if tg else 0.0)  # where and how it really landed
         self.feet[sw] = landed
         # each step starts the pattern from where the body really is: errors do not pile up
-        w = self.omega
         self.x_r = [m.com[0], m.com[1]]
-        self.xi_r = [m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w]
+        self.xi_r = list(self._xi_measured(m))
         self.lift.pop(sw, None)
         if tel.phase == "walk" and self._v_fwd > ANGMOM_LEARN_MPS:
             seen = self._l_pitch / (self.b.mass * self._v_fwd * self.b.height)

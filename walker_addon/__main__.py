@@ -135,15 +135,12 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             plot_result(result, tmp)
         for tmp, final in staged:
             os.replace(tmp, final)
-    except OSError as e:
+    except BaseException as e:
         for tmp, _ in staged:
             tmp.unlink(missing_ok=True)
-        raise UsageError(
-            f"cannot write the outputs ({e.strerror or e}: {e.filename}); nothing written"
-        ) from None
-    except BaseException:
-        for tmp, _ in staged:
-            tmp.unlink(missing_ok=True)
+        if isinstance(e, OSError):
+            msg = f"cannot write the outputs ({e.strerror or e}: {e.filename}); nothing written"
+            raise UsageError(msg) from None
         raise
     print(json.dumps(result.summary, sort_keys=True))
     if not args.quiet:

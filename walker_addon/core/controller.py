@@ -149,6 +149,12 @@ FAST_GAIN_FWD = 0.6
 FAST_MARGIN = 0.12
 FAST_K_SPEED = 0.1
 FAST_DIP_ACCEL = 0.35
+# The stance leg never pulls its foot up towards a pelvis that is higher than planned (after a landing that threw
+# the body up): its pelvis height target is at least the measured height less PZ_FOLLOW (m), up to the mid-stance
+# height. A leg can push on the ground but not pull on it; a position-controlled leg that shortens to bring the
+# pelvis down only lifts its own foot. Before, the new stance foot left the ground ~0.1 s after each touch-down
+# and the body flew (1.3 m/s: 3.3 % of the time; 1.4 m/s: 4.9-5.7 %, up to 6.8 % for 1.65 m); now 1.0 %, 0.6-3.3 %.
+PZ_FOLLOW = 0.0
 
 
 def wrap(a: float) -> float:
@@ -865,6 +871,7 @@ class WalkController:
         lean = self.lean * min(1.0, self.speed / 1.0)
         R_d = matmul(rot_z(pelvis_yaw), rot_y(lean))
         pz = self._pelvis_height(sp, poses)
+        pz = max(pz, min(self.z_pelvis, m.pelvis_pos[2] - PZ_FOLLOW))  # push, never pull (PZ_FOLLOW)
         px, py = m.pelvis_pos[0], m.pelvis_pos[1]
         q = self._pose(px, py, pz, R_d, poses)
         single = swing_u is not None and 0.0 <= swing_u <= 1.0

@@ -3,7 +3,7 @@
 Straight walks are asserted at 0.6/1.0/1.4 m/s for 1.5 and 1.9 m characters and two seeds (another seed starts
 the body drifting and the arms off their pose): within 5 % of the commanded speed at 0.6 and 1.0 m/s; at 1.4 m/s
 the 1.9 m character within 10 % too (today 0.93) and the 1.5 m one (walking at 0.5 sqrt(g x leg length), with the
-controller's brisk-walking settings) at least 0.84 (today 0.88) - short of the issue's 10 %; see the walking issue's
+controller's brisk-walking settings) at least 0.84 (today 0.87-0.88) - short of the issue's 10 %; see the walking issue's
 notes.
 """
 
@@ -68,7 +68,9 @@ def test_straight_walk_60s(speed, height, seed):
         assert abs(s["mean_speed_mps"] - speed) <= 0.1 * speed, s["mean_speed_mps"]
     else:  # 1.5 m at 1.4 m/s falls short (see the notes)
         assert s["mean_speed_mps"] >= 0.84 * speed, s["mean_speed_mps"]
-    assert s["gait"]["flight_pct"] < 6.0, s["gait"]  # walking, not hopping: a foot is almost always down
+    # walking, not hopping: a foot is almost always down (today at most 3.6 %; 4.9-5.7 % at 1.4 m/s while the stance
+    # leg still pulled its foot up after a landing that threw the body up, see controller.PZ_FOLLOW)
+    assert s["gait"]["flight_pct"] < 4.5, s["gait"]
 
 
 def test_walks_60s_at_1mps_without_falling():

@@ -153,8 +153,13 @@ FAST_DIP_ACCEL = 0.35
 # the body up): its pelvis height target is at least the measured height less PZ_FOLLOW (m), up to the mid-stance
 # height. A leg can push on the ground but not pull on it; a position-controlled leg that shortens to bring the
 # pelvis down only lifts its own foot. Before, the new stance foot left the ground ~0.1 s after each touch-down
-# and the body flew (1.3 m/s: 3.3 % of the time; 1.4 m/s: 4.9-5.7 %, up to 6.8 % for 1.65 m); now 1.0 %, 0.6-3.3 %.
+# and the body flew (1.3 m/s: 3.3 % of the time; 1.4 m/s: 4.9-5.7 %, up to 6.8 % for 1.65 m); now 1.2 %, 0.4-3.6 %.
 PZ_FOLLOW = 0.0
+
+
+def mix(a: float, b: float, k: float) -> float:
+    """``a`` blended towards ``b`` by the share ``k`` (0-1)."""
+    return a + k * (b - a)
 
 
 def wrap(a: float) -> float:
@@ -239,6 +244,7 @@ class WalkController:
         self.zmp_now = (0.0, 0.0)
         self.style = style
         self.L = body.leg_length
+        self.v_unit = math.sqrt(G * self.L)  # m/s: speeds in sqrt(g x leg length) are over this
         self.leg = body.thigh.length + body.shank.length
         self.z_pelvis = body.hip_height - PELVIS_DROP * body.height
         self.omega = math.sqrt(G / (0.55 * body.height))
@@ -415,7 +421,8 @@ class WalkController:
         want = 0.0 if cmd.stop else max(0.0, cmd.speed_mps)
         # a commanded speed held constant (a straight walk asked for at once) is reached at ACCEL_HELD; one the
         # navigator ramps itself is followed at ACCEL
-        held = abs(cmd.speed_mps - self._last_cmd_speed) < 1e-9 and abs(cmd.yaw_rate_rps) < ADAPT_YAW_MAX
+        d_cmd = abs(cmd.speed_mps - self._last_cmd_speed)  # the commanded speed's change since the last tick
+        held = d_cmd < 1e-9 and abs(cmd.yaw_rate_rps) < ADAPT_YAW_MAX
         self._cmd_held_s = self._cmd_held_s + dt if held else 0.0
         rate = ACCEL_HELD if self._cmd_held_s >= CMD_HELD_S else ACCEL
         acc = rate * dt if tel.phase == "walk" else 0.0
@@ -443,11 +450,7 @@ class WalkController:
         straight = abs(cmd.yaw_rate_rps) < ADAPT_YAW_MAX and tel.phase == "walk"
         k_want = self.speed_scale if straight else 1.0
         self.scale_now += max(-SCALE_RATE * dt, min(SCALE_RATE * dt, k_want - self.scale_now))
-        steady = (
-            straight
-            and abs(want - self.speed) < 0.05
-            and abs(cmd.speed_mps - self._last_cmd_speed) < 0.01 * dt
-        )
+        steady = straight and abs(want - self.speed) < 0.05 and d_cmd < 0.01 * dt
         self._last_cmd_speed = cmd.speed_mps
         self.steady_s = self.steady_s + dt if steady else 0.0
         ff_want = 1.0 if self.steady_s >= FF_STEADY_S else 0.0
@@ -639,14 +642,14 @@ class WalkController:
             mc0, ms0 = math.cos(st.yaw), math.sin(st.yaw)
             ef, el = mc0 * ex + ms0 * ey, -ms0 * ex + mc0 * ey
             fast = self._fast_share()
-            ef *= STEP_GAIN_FWD + fast * (FAST_GAIN_FWD - STEP_GAIN_FWD)
+            ef *= mix(STEP_GAIN_FWD, FAST_GAIN_FWD, fast)
             el *= STEP_GAIN_LAT
             dx, dy = mc0 * ef - ms0 * el, ms0 * ef + mc0 * el
             # and a little short of it: the capture point must stay ahead of the next sole's heel whatever
             # the landing costs; speed feedback: a walker slower than wanted steps shorter (and so speeds up)
             vf = mc0 * m.com_vel[0] + ms0 * m.com_vel[1]
-            margin = STEP_MARGIN + fast * (FAST_MARGIN - STEP_MARGIN)
-            k_speed = K_SPEED + fast * (FAST_K_SPEED - K_SPEED)
+            margin = mix(STEP_MARGIN, FAST_MARGIN, fast)
+            k_speed = mix(K_SPEED, FAST_K_SPEED, fast)
             mg = margin * min(1.0, max(0.0, vf) / 1.0) + k_speed * max(0.0, self.cmd_speed - vf)
             nominal.x, nominal.y = base[0] + dx - mg * mc0, base[1] + dy - mg * ms0
             self._plan_shift = (dx, dy)
@@ -692,13 +695,13 @@ class WalkController:
 
     def _fast_share(self) -> float:
         """How much of the brisk-walking settings (FAST_*) are in use (0-1), from the speed set point."""
-        v_hat = self.speed / math.sqrt(G * self.L)
+        v_hat = self.speed / self.v_unit
         return min(1.0, max(0.0, (v_hat - FAST_VHAT0) / FAST_RAMP))
 
     def _ff_share(self) -> float:
         """How much of the angular-momentum correction is in use now (0-1): steady straight walking, within
         the speeds where it helps."""
-        v_hat = self.speed / math.sqrt(G * self.L)
+        v_hat = self.speed / self.v_unit
         return self.ff_now * min(
             1.0, max(0.0, (v_hat - FF_VHAT0) / 0.1), max(0.0, (FF_VHAT1 - v_hat) / FF_FADE_OUT)
         )
@@ -797,9 +800,10 @@ class WalkController:
         """The fastest plan the gait handles steadily (m/s): higher in steady straight walking with the
         angular-momentum correction on."""
         k = self._ff_share()
-        fr = PLAN_SPEED_CAP_FR + k * (FF_PLAN_CAP_FR - PLAN_SPEED_CAP_FR)
-        mps = PLAN_SPEED_CAP_MPS + k * (FF_PLAN_CAP_MPS - PLAN_SPEED_CAP_MPS)
-        return min(fr * math.sqrt(G * self.L), mps)
+        return min(
+            mix(PLAN_SPEED_CAP_FR, FF_PLAN_CAP_FR, k) * self.v_unit,
+            mix(PLAN_SPEED_CAP_MPS, FF_PLAN_CAP_MPS, k),
+        )
 
     # ------------------------------------------------------------------------------------------------
     def _joint_targets(self, m: Measured, plan: StepPlan) -> dict[str, float]:

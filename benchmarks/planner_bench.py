@@ -18,7 +18,13 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from walker_addon.core.navigation import HARD_MARGIN_M, PLAN_MARGIN_M, PREFER_RATIO  # noqa: E402
-from walker_addon.core.planner import Navigator, ObstacleMap, WalkerLimits, plan_route  # noqa: E402
+from walker_addon.core.planner import (  # noqa: E402
+    Navigator,
+    ObstacleMap,
+    WalkerLimits,
+    half_width_for_height,
+    plan_route,
+)
 from walker_addon.core.planner.suite import CATEGORIES, run_suite  # noqa: E402
 from walker_addon.core.scenario import BoxObstacle, CylinderObstacle  # noqa: E402
 
@@ -43,7 +49,7 @@ def random_field(n: int, seed: int = 0, density_side: float = 3.0, keep_clear=()
 
 # planned as the simulation plans a 1.75 m walker (walker_addon.core.navigation): half-width 0.25 m + 0.2 m,
 # down to + 0.1 m in gaps that would cost a long detour
-_HW = 0.25
+_HW = half_width_for_height(1.75)
 SIM_PLANNING = {
     "clearance_m": _HW + PLAN_MARGIN_M,
     "hard_clearance_m": _HW + HARD_MARGIN_M,

@@ -250,21 +250,22 @@ class _Search:
                 cand = idx[cand]
                 if u < V:
                     cand = cand[cand != u]
+            d = np.hypot(gr.P[cand, 0] - pu[0], gr.P[cand, 1] - pu[1])
             if math.isfinite(self.bound) and len(cand):
-                fs0 = gu + np.hypot(gr.P[cand, 0] - pu[0], gr.P[cand, 1] - pu[1]) + self.h[cand]
-                cand = cand[fs0 <= self.bound]
+                keep = gu + d + self.h[cand] <= self.bound
+                cand, d = cand[keep], d[keep]
             if len(cand) and (u < V or self.thr[u] >= self.r):
                 # the raster rejection of every candidate edge at once (vectorised), instead of one by one
                 # when popped; the survivors' soft-raster answer is kept for their exact check
                 omap = self.omap
-                cand = cand[~omap.segments_hit_raster(pu, gr.P[cand], self.raster_r)]
+                free = ~omap.segments_hit_raster(pu, gr.P[cand], self.raster_r)
+                cand, d = cand[free], d[free]
                 keys = [(u, v) for v in cand.tolist()]
                 if self.soft_r > 0.0 and len(cand):
                     soft_hit = omap.segments_hit_raster(pu, gr.P[cand], self.soft_r)
                     self.pre.update(zip(keys, soft_hit.tolist(), strict=True))
                 else:
                     self.pre.update(dict.fromkeys(keys, False))
-            d = np.hypot(gr.P[cand, 0] - pu[0], gr.P[cand, 1] - pu[1])
             gs = gu + d
             fs = gs + self.h[cand]
             for f, gg, v in zip(fs.tolist(), gs.tolist(), cand.tolist(), strict=True):

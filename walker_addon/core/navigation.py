@@ -36,6 +36,7 @@ class StraightNavigator:
         self.plan_xy = np.zeros((0, 2))
         self.unreachable = False
         self.message = ""
+        self.omap = None  # no obstacle map: nothing planned
 
     def command(self, t: float, x: float, y: float, heading: float, speed_now: float) -> NavCommand:
         return NavCommand(self.speed, 0.0)
@@ -90,7 +91,7 @@ class PlannedNavigator:
             turn_radius_m=TURN_RADIUS_M,
             yaw_rate_walk_max=YAW_RATE_WALK_MAX,
         )
-        self.nav, self.plan, _ = plan_and_follow(
+        self.nav, self.plan, self.omap = plan_and_follow(
             scenario, margin_m=PLAN_MARGIN_M, limits=limits, hard_margin_m=HARD_MARGIN_M,
             prefer_ratio=PREFER_RATIO,
         )  # fmt: skip
@@ -115,16 +116,18 @@ TURN_RADIUS_M = 1.5
 YAW_RATE_WALK_MAX = 0.6
 
 
-def start_overlap(scenario: Scenario) -> str:
+def start_overlap(scenario: Scenario, omap=None) -> str:
     """Why the walker cannot start where the scenario puts it (its standing body would stand in an obstacle:
-    within its half-width, shoulders and hanging arms, of the start), or "" when the start is clear."""
+    within its half-width, shoulders and hanging arms, of the start), or "" when the start is clear.
+    ``omap``: the scenario's :class:`~walker_addon.core.planner.ObstacleMap` if the planner built one."""
     if not scenario.obstacles:
         return ""
     from .planner import ObstacleMap, half_width_for_height
 
     need = half_width_for_height(scenario.walker.height_m)
     x, y = scenario.start.position
-    ids, dist, _ = ObstacleMap(scenario.obstacles).distances((x, y), need)  # signed: negative inside
+    omap = omap if omap is not None else ObstacleMap(scenario.obstacles)
+    ids, dist, _ = omap.distances((x, y), need)  # signed: negative inside
     for i, d in sorted(zip(ids.tolist(), dist.tolist(), strict=True)):
         if d < 0.0:
             return f"start ({x:.2f}, {y:.2f}) is inside obstacles[{i}]"

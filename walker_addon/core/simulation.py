@@ -217,7 +217,7 @@ class Simulation:
         self._com_vel = np.zeros(3)
         if self.navigator.unreachable:
             self._finish("unreachable", self.navigator.message)
-        elif blocked := start_overlap(scenario):
+        elif blocked := start_overlap(scenario, self.navigator.omap):  # the planner's map, if it built one
             self._finish("unreachable", blocked)
 
     # ------------------------------------------------------------------------------------------------

@@ -1022,7 +1022,7 @@ class WalkController:
             z -= 0.005  # reach for the ground if it is late
         k = min_jerk(min(1.0, u / 0.8))
         yaw = lyaw + wrap(tgt.yaw - lyaw) * k
-        pitch = lpitch * max(0.0, 1.0 - u / 0.45) + math.radians(6.0) * math.sin(math.pi * min(1.0, u)) * 0.0
+        pitch = lpitch * max(0.0, 1.0 - u / 0.45)
         return (x, y, z, yaw, pitch)
 
     def _pelvis_height(self, sp: StepPlan, poses) -> float:

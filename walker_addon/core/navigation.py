@@ -7,7 +7,6 @@ ahead.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,10 +23,6 @@ class NavCommand:
     done: bool = False
 
 
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
-
-
 class StraightNavigator:
     """No goal: walk straight ahead at the commanded speed."""
 
@@ -40,40 +35,6 @@ class StraightNavigator:
 
     def command(self, t: float, x: float, y: float, heading: float, speed_now: float) -> NavCommand:
         return NavCommand(self.speed, 0.0)
-
-
-class SeekNavigator:
-    """Turn towards the next waypoint / the goal and walk (the paper's field-of-view rule, no obstacles)."""
-
-    def __init__(self, scenario: Scenario, body: Body) -> None:
-        assert scenario.goal is not None
-        self.targets = [*scenario.waypoints, scenario.goal.position]
-        self.tol = scenario.goal.tolerance_m
-        self.speed = scenario.walker.speed_mps
-        self.i = 0
-        self.plan_xy = np.array([scenario.start.position, *self.targets], dtype=float)
-        self.unreachable = False
-        self.message = ""
-        self.turning = False
-
-    def command(self, t: float, x: float, y: float, heading: float, speed_now: float) -> NavCommand:
-        tx, ty = self.targets[self.i]
-        dist = math.hypot(tx - x, ty - y)
-        last = self.i == len(self.targets) - 1
-        if not last and dist < max(0.5, self.tol):
-            self.i += 1
-            tx, ty = self.targets[self.i]
-            dist = math.hypot(tx - x, ty - y)
-        if last and dist < self.tol:
-            return NavCommand(0.0, 0.0, "stop", True)
-        phi = _wrap(math.atan2(ty - y, tx - x) - heading)
-        if abs(phi) > math.radians(75) or (self.turning and abs(phi) > math.radians(20)):
-            self.turning = True
-            return NavCommand(0.0, math.copysign(0.9, phi), "turn_in_place")
-        self.turning = False
-        v = min(self.speed, math.sqrt(2 * 0.4 * max(0.0, dist - 0.5 * self.tol)) + 0.3)
-        rate_max = min(0.8, max(0.3, speed_now) / 1.0)
-        return NavCommand(v, max(-rate_max, min(rate_max, 1.5 * phi)), "walk")
 
 
 class PlannedNavigator:

@@ -794,7 +794,7 @@ def plan_route(
                 bound = math.inf
                 for c0, e0, ln in legs:
                     if np.array_equal(c0, cur) and np.array_equal(e0, end):
-                        bound = ln * (1.0 + 1e-9) + 1e-9
+                        bound = min(bound, ln * (1.0 + 1e-9) + 1e-9)
                 poly, side = _shortest(
                     omap, r, cur, end, cur_thr, thr_t, max_steps, r_lo, soft_r, tight_weight, bound
                 )

@@ -1,10 +1,9 @@
 """Walking tests (issue 2, section 5): straight walks, sizes, turning, curves, start and stop.
 
 Straight walks are asserted at 0.6/1.0/1.4 m/s for 1.5 and 1.9 m characters and two seeds (another seed starts
-the body drifting and the arms off their pose): within 5 % of the commanded speed at 0.6 and 1.0 m/s; at 1.4 m/s
-the 1.9 m character within 10 % too (today 0.93) and the 1.5 m one (walking at 0.5 sqrt(g x leg length), with the
-controller's brisk-walking settings) at least 0.84 (today 0.87-0.88) - short of the issue's 10 %; see the walking issue's
-notes.
+the body drifting and the arms off their pose): within 5 % of the commanded speed at 0.6 and 1.0 m/s and within
+10 % at 1.4 m/s (today 0.90-0.92 for 1.5 m, walking at 0.5 sqrt(g x leg length) with the controller's brisk-walking
+settings, and 0.93 for 1.9 m).
 """
 
 from __future__ import annotations
@@ -62,15 +61,12 @@ def test_straight_walk_60s(speed, height, seed):
     # with every step) stays within 5 deg of the start heading
     n = len(yaw) // 60 * 60
     assert np.abs(yaw[:n].reshape(-1, 60).mean(axis=1)).max() < 5.0
-    if speed <= 1.0:
-        assert abs(s["mean_speed_mps"] - speed) <= 0.05 * speed, s["mean_speed_mps"]
-    elif height >= 1.9:
-        assert abs(s["mean_speed_mps"] - speed) <= 0.1 * speed, s["mean_speed_mps"]
-    else:  # 1.5 m at 1.4 m/s falls short (see the notes)
-        assert s["mean_speed_mps"] >= 0.84 * speed, s["mean_speed_mps"]
-    # walking, not hopping: a foot is almost always down (today at most 3.6 %; 4.9-5.7 % at 1.4 m/s while the stance
-    # leg still pulled its foot up after a landing that threw the body up, see controller.PZ_FOLLOW)
-    assert s["gait"]["flight_pct"] < 4.5, s["gait"]
+    tol = 0.05 if speed <= 1.0 else 0.1
+    assert abs(s["mean_speed_mps"] - speed) <= tol * speed, s["mean_speed_mps"]
+    # walking, not hopping: a foot is almost always down (today at most 2.7 %; 4.9-5.7 % at 1.4 m/s while the stance
+    # leg still pulled its foot up after a landing that threw the body up, see controller.PZ_FOLLOW, and 3.3-3.6 % for
+    # 1.5 m while it pushed straight back up after each landing, see controller.FAST_LOAD_S)
+    assert s["gait"]["flight_pct"] < 3.5, s["gait"]
 
 
 def test_walks_60s_at_1mps_without_falling():

@@ -155,6 +155,19 @@ FAST_DIP_ACCEL = 0.35
 # pelvis down only lifts its own foot. Before, the new stance foot left the ground ~0.1 s after each touch-down
 # and the body flew (1.3 m/s: 3.3 % of the time; 1.4 m/s: 4.9-5.7 %, up to 6.8 % for 1.65 m); now 1.2 %, 0.4-3.6 %.
 PZ_FOLLOW = 0.0
+# Brisk walking, the loading response: after each touch-down the stance leg's push back up towards the planned
+# pelvis height grows from nothing to full over FAST_LOAD_S (s, min-jerk): its pelvis height target starts at the
+# measured height (with PZ_FOLLOW: the leg neither pushes nor pulls) and reaches the plan's by FAST_LOAD_S, so the
+# leg yields under the landing as people's knee does. Before, the servoed leg pushed the pelvis straight back up
+# and the body rebounded off the ground. Measured at 1.4 m/s, 60 s walks: 1.5 m, 80 seeds, 0.85-0.89 of the
+# command -> 0.90-0.92 and flight 2.9-4.6 % -> 1.6-3.0 %, but 1 fall (none before: seed 31 at 7.5 s, the stance
+# foot left the ground in mid-step and the swing leg straightened to reach its footstep); 1.55 m 0.87-0.89 ->
+# 0.90-0.91; 1.6-1.7 m as before (0.90-0.92); faster walks as fast or a little faster, with less flight (1.75 m at
+# 1.6 m/s: 3.0-4.0 % -> 1.0-2.1 %). Tried: the target held at the measured height for 0.06-0.12 s and then the
+# plan's at once: as fast, but the push at the window's end threw the body up (3 falls in 40 seeds; at 0.15 s, 7 of
+# 8); a linear growth over 0.15-0.2 s: as fast on 16 seeds. At all speeds, the 1.5 m walk at 1.0 m/s lost its
+# knee curve (r 0.90 -> 0.77): brisk walking only.
+FAST_LOAD_S = 0.15
 
 
 def mix(a: float, b: float, k: float) -> float:
@@ -876,6 +889,11 @@ class WalkController:
         R_d = matmul(rot_z(pelvis_yaw), rot_y(lean))
         pz = self._pelvis_height(sp, poses)
         pz = max(pz, min(self.z_pelvis, m.pelvis_pos[2] - PZ_FOLLOW))  # push, never pull (PZ_FOLLOW)
+        kf = self._fast_share()
+        if kf > 0.0 and tel.step_time < FAST_LOAD_S and pz > m.pelvis_pos[2]:
+            # brisk walking, the loading response (FAST_LOAD_S): the leg's push back up grows from nothing
+            stiff = mix(1.0, min_jerk(tel.step_time / FAST_LOAD_S), kf)
+            pz = m.pelvis_pos[2] + stiff * (pz - m.pelvis_pos[2])
         px, py = m.pelvis_pos[0], m.pelvis_pos[1]
         q = self._pose(px, py, pz, R_d, poses)
         single = swing_u is not None and 0.0 <= swing_u <= 1.0

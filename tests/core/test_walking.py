@@ -2,7 +2,7 @@
 
 Straight walks are asserted at 0.6/1.0/1.4 m/s for 1.5 and 1.9 m characters and two seeds (another seed starts
 the body drifting and the arms off their pose): within 5 % of the commanded speed at 0.6 and 1.0 m/s and within
-10 % at 1.4 m/s (today 0.90-0.92 for 1.5 m, walking at 0.5 sqrt(g x leg length) with the controller's brisk-walking
+10 % at 1.4 m/s (today 0.90-0.91 for 1.5 m, walking at 0.5 sqrt(g x leg length) with the controller's brisk-walking
 settings, and 0.93 for 1.9 m).
 """
 

@@ -159,15 +159,16 @@ PZ_FOLLOW = 0.0
 # pelvis height grows from nothing to full over FAST_LOAD_S (s, min-jerk): its pelvis height target starts at the
 # measured height (with PZ_FOLLOW: the leg neither pushes nor pulls) and reaches the plan's by FAST_LOAD_S, so the
 # leg yields under the landing as people's knee does. Before, the servoed leg pushed the pelvis straight back up
-# and the body rebounded off the ground. Measured at 1.4 m/s, 60 s walks: 1.5 m, 80 seeds, 0.85-0.89 of the
-# command -> 0.90-0.92 and flight 2.9-4.6 % -> 1.6-3.0 %, but 1 fall (none before: seed 31 at 7.5 s, the stance
-# foot left the ground in mid-step and the swing leg straightened to reach its footstep); 1.55 m 0.87-0.89 ->
-# 0.90-0.91; 1.6-1.7 m as before (0.90-0.92); faster walks as fast or a little faster, with less flight (1.75 m at
-# 1.6 m/s: 3.0-4.0 % -> 1.0-2.1 %). Tried: the target held at the measured height for 0.06-0.12 s and then the
-# plan's at once: as fast, but the push at the window's end threw the body up (3 falls in 40 seeds; at 0.15 s, 7 of
-# 8); a linear growth over 0.15-0.2 s: as fast on 16 seeds. At all speeds, the 1.5 m walk at 1.0 m/s lost its
-# knee curve (r 0.90 -> 0.77): brisk walking only.
-FAST_LOAD_S = 0.15
+# and the body rebounded off the ground. Measured with 60 s walks at 1.4 m/s (`python -m benchmarks.walk_seeds`):
+# 1.5 m, 320 seeds: median 0.883 of the command -> 0.904 (all 0.89-0.91; 0.77-0.89 before), flight median 3.5 % ->
+# 2.2 %, no falls before or after; 1.55-1.65 m 0.87-0.91 -> 0.90-0.91; faster walks as fast or a little faster,
+# with less flight (1.75 m at 1.6 m/s: 3.0-4.0 % -> 1.0-2.1 %). The growth time trades speed against falls and
+# stalls: 0.10 s median 0.900; 0.13-0.15 s 0.905-0.906 but 1 fall or a stall (0.4-0.6 of the command) in 160-320
+# seeds. Tried: the target held at the measured height for 0.06-0.12 s, then the plan's at once: the push at the
+# window's end threw the body up (3 falls in 40 seeds); the trailing leg in double support servoed against the
+# measured pelvis, not the planned one (0.92 but 13 falls in 160); at all speeds: the 1.5 m walk at 1.0 m/s lost its
+# knee curve (r 0.90 -> 0.77), so brisk walking only.
+FAST_LOAD_S = 0.12
 
 
 def mix(a: float, b: float, k: float) -> float:

@@ -160,15 +160,19 @@ PZ_FOLLOW = 0.0
 # measured height (with PZ_FOLLOW: the leg neither pushes nor pulls) and reaches the plan's by FAST_LOAD_S, so the
 # leg yields under the landing as people's knee does. Before, the servoed leg pushed the pelvis straight back up
 # and the body rebounded off the ground. Measured with 60 s walks at 1.4 m/s (`python -m benchmarks.walk_seeds`):
-# 1.5 m, 320 seeds: median 0.883 of the command -> 0.904 (all 0.89-0.91; 0.77-0.89 before), flight median 3.5 % ->
-# 2.2 %, no falls before or after; 1.55-1.65 m 0.87-0.91 -> 0.90-0.91; faster walks as fast or a little faster,
-# with less flight (1.75 m at 1.6 m/s: 3.0-4.0 % -> 1.0-2.1 %). The growth time trades speed against falls and
-# stalls: 0.10 s median 0.900; 0.13-0.15 s 0.905-0.906 but 1 fall or a stall (0.4-0.6 of the command) in 160-320
-# seeds. Tried: the target held at the measured height for 0.06-0.12 s, then the plan's at once: the push at the
-# window's end threw the body up (3 falls in 40 seeds); the trailing leg in double support servoed against the
-# measured pelvis, not the planned one (0.92 but 13 falls in 160); at all speeds: the 1.5 m walk at 1.0 m/s lost its
-# knee curve (r 0.90 -> 0.77), so brisk walking only.
+# 1.5 m, 320 seeds: median 0.883 of the command -> 0.903 (all 0.895-0.91, 47 under 0.90; 0.77-0.89 before), flight
+# median 3.5 % -> 2.2 %, no falls before or after; 1.55-1.65 m, 40 seeds each: 0.87-0.91 -> 0.90-0.91; faster walks
+# (40 seeds) as fast or a little faster, with less flight (1.75 m at 1.6 m/s: 0.81 -> 0.82, flight 3.6 % -> 1.1 %).
+# The growth time trades speed against falls and stalls: 0.10 s median 0.900; 0.13-0.15 s 0.905-0.906 but 1 of
+# 160-320 walks fell or stalled (0.4-0.6 of the command). Tried: the target held at the measured height for
+# 0.06-0.12 s, then the plan's at once: the push at the window's end threw the body up (3 falls in 40 seeds); the
+# trailing leg in double support servoed against the measured pelvis, not the planned one (0.92 but 13 falls in
+# 160); at all speeds: the 1.5 m walk at 1.0 m/s lost its knee curve (r 0.90 -> 0.77), so brisk walking only.
 FAST_LOAD_S = 0.12
+# ... and only after FAST_LOAD_STEADY_S (s) of steady straight walking at the set point: while the body still
+# caught up with a set point reached at once, the yielding leg made 1.75 m at 1.6 m/s fall in 10 of 40 seeds and at
+# 1.5 m/s in 2 of 40 (none without it, none with this wait; 1.5 m at 1.4 m/s: still none in 320, median 0.903)
+FAST_LOAD_STEADY_S = 2.0
 
 
 def mix(a: float, b: float, k: float) -> float:
@@ -890,7 +894,8 @@ class WalkController:
         R_d = matmul(rot_z(pelvis_yaw), rot_y(lean))
         pz = self._pelvis_height(sp, poses)
         pz = max(pz, min(self.z_pelvis, m.pelvis_pos[2] - PZ_FOLLOW))  # push, never pull (PZ_FOLLOW)
-        kf = self._fast_share()
+        # brisk and steady (FAST_LOAD_STEADY_S): fading in over a second
+        kf = self._fast_share() * min(1.0, max(0.0, self.steady_s - FAST_LOAD_STEADY_S))
         if kf > 0.0 and tel.step_time < FAST_LOAD_S and pz > m.pelvis_pos[2]:
             # brisk walking, the loading response (FAST_LOAD_S): the leg's push back up grows from nothing
             stiff = mix(1.0, min_jerk(tel.step_time / FAST_LOAD_S), kf)

@@ -18,7 +18,8 @@ ankle presses (SPEC.md: the paper had no balance feedback; this is what the prod
   leaves out (:meth:`WalkController._angmom_ahead`).
 - The legs' joint angles are the paper's analytic IK (:mod:`walker_addon.core.ik`): the stance leg holds the
   pelvis at its height and upright attitude over the real position of the body (the trunk is kept upright
-  through the stance hip, as in SIMBICON), the swing leg carries the foot along its path through the swing's
+  through the stance hip, as in SIMBICON; it pushes but never pulls, and walking briskly it first yields under
+  each landing), the swing leg carries the foot along its path through the swing's
   key positions (the 13 per cycle of :mod:`walker_addon.core.gait`) against the measured pelvis, so it lands
   where it was planned in the world. The trailing heel rises before toe-off, the pelvis dips in double
   support, the arms swing opposite to the legs by forward kinematics.

@@ -69,6 +69,15 @@ def test_straight_walk_60s(speed, height, seed):
     assert s["gait"]["flight_pct"] < 3.5, s["gait"]
 
 
+def test_faster_command_never_walks_slower():
+    """A command beyond what the gait walks is walked at the gait's fastest (controller.SPEED_MAX_FR): the 1.5 m
+    character asked for 1.6 m/s walks as fast as asked for 1.4 m/s (30 s walks: 1.25 m/s at 1.4; at 1.6 it made 1.10
+    m/s when the faster set point was walked as such)."""
+    v14 = _walk(1.4, 1.5, seconds=30.0).summary["mean_speed_mps"]
+    v16 = _walk(1.6, 1.5, seconds=30.0).summary["mean_speed_mps"]
+    assert v16 >= 0.97 * v14, (v14, v16)
+
+
 def test_walks_60s_at_1mps_without_falling():
     res = _walk(1.0)
     assert res.summary["status"] != "fell", res.summary["message"]

@@ -174,6 +174,13 @@ FAST_LOAD_S = 0.12
 # caught up with a set point reached at once, the yielding leg made 1.75 m at 1.6 m/s fall in 10 of 40 seeds and at
 # 1.5 m/s in 2 of 40 (none without it, none with this wait; 1.5 m at 1.4 m/s: still none in 320, median 0.903)
 FAST_LOAD_STEADY_S = 2.0
+# The fastest speed set point walked (sqrt(g x leg length)): a faster command is walked as this one. Faster set
+# points walked slower, not faster: above ~0.53 the angular-momentum correction fades out (FF_VHAT1) and the plan is
+# capped lower, so 1.5 m asked for 1.6 m/s made 1.11 m/s where asked for 1.4 m/s it makes 1.26 m/s. Measured, 60 s
+# walks: 1.5 m at 1.6 m/s 160 seeds 0.694 -> 0.792 of the command (1.27 m/s), no falls before or after; 1.6 m at 1.6
+# m/s 0.692 -> 0.799; 1.75 m at 1.6 m/s 0.808 as before the loading response (0.818 with it, uncapped); 0.52: 1 fall
+# in 160, 0.53: 1 in 40.
+SPEED_MAX_FR = 0.505
 
 
 def mix(a: float, b: float, k: float) -> float:
@@ -435,6 +442,8 @@ class WalkController:
 
     # ------------------------------------------------------------------------------------------------
     def update(self, m: Measured, cmd: Command, dt: float) -> dict[str, float]:
+        if cmd.speed_mps > SPEED_MAX_FR * self.v_unit:
+            cmd = replace(cmd, speed_mps=SPEED_MAX_FR * self.v_unit)
         self.cmd = cmd
         tel = self.tel
         want = 0.0 if cmd.stop else max(0.0, cmd.speed_mps)

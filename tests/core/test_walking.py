@@ -74,8 +74,10 @@ def test_faster_command_never_walks_slower():
     character asked for 1.6 m/s walks as fast as asked for 1.4 m/s (30 s walks: 1.25 m/s at 1.4; at 1.6 it made 1.10
     m/s when the faster set point was walked as such)."""
     v14 = _walk(1.4, 1.5, seconds=30.0).summary["mean_speed_mps"]
-    v16 = _walk(1.6, 1.5, seconds=30.0).summary["mean_speed_mps"]
-    assert v16 >= 0.97 * v14, (v14, v16)
+    s16 = _walk(1.6, 1.5, seconds=30.0).summary
+    assert s16["mean_speed_mps"] >= 0.97 * v14, (v14, s16["mean_speed_mps"])
+    # the summary says how fast this character walks at most: 0.505 sqrt(g x leg length), 1.42 m/s for 1.5 m
+    assert 1.4 < s16["max_speed_mps"] < 1.45, s16["max_speed_mps"]
 
 
 def test_walks_60s_at_1mps_without_falling():

@@ -441,9 +441,14 @@ class WalkController:
             self.xi_r[i], self.x_r[i] = xi1, x1
 
     # ------------------------------------------------------------------------------------------------
+    @property
+    def max_speed_mps(self) -> float:
+        """The fastest speed set point this character walks (SPEED_MAX_FR); faster commands are walked as it."""
+        return SPEED_MAX_FR * self.v_unit
+
     def update(self, m: Measured, cmd: Command, dt: float) -> dict[str, float]:
-        if cmd.speed_mps > SPEED_MAX_FR * self.v_unit:
-            cmd = replace(cmd, speed_mps=SPEED_MAX_FR * self.v_unit)
+        if cmd.speed_mps > self.max_speed_mps:
+            cmd = replace(cmd, speed_mps=self.max_speed_mps)
         self.cmd = cmd
         tel = self.tel
         want = 0.0 if cmd.stop else max(0.0, cmd.speed_mps)

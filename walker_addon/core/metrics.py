@@ -170,6 +170,7 @@ def summarize(sim, res) -> dict[str, Any]:
         "wall_time_s": float(sim.wall_time),
         "real_time_factor": float(sim.step * sim.dt / sim.wall_time) if sim.wall_time > 0 else None,
         "mean_speed_mps": speed,
+        "max_speed_mps": float(sim.controller.max_speed_mps),
         "heading_deviation_deg": heading_dev,
         "steps": int(sim.controller.steps_taken),
         "plan_length_m": float(np.sum(np.hypot(*np.diff(res.plan, axis=0).T))) if len(res.plan) > 1 else 0.0,

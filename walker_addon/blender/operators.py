@@ -207,7 +207,13 @@ class WALKER_OT_generate(bpy.types.Operator):
         status = str(result.summary.get("status", "?"))
         s.last_status = f"Run {s.run_index}: {status} - {result.summary.get('message', '')}"
         level = "WARNING" if status == "fell" else "INFO"
-        self.report({level}, f"{s.last_status} ({result.n_frames} frames); Bake to keyframe it")
+        v_max = float(result.summary.get("max_speed_mps") or 0.0)
+        capped = (
+            f"; speed held to {v_max:.2f} m/s, the fastest this character walks"
+            if 0.0 < v_max < sim.scenario.walker.speed_mps
+            else ""
+        )
+        self.report({level}, f"{s.last_status} ({result.n_frames} frames{capped}); Bake to keyframe it")
         return {"FINISHED"}
 
     # --- synchronous (scripts, background)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import multiprocessing as mp
 
+from benchmarks.walk_matrix import walker_doc
 from walker_addon.core.scenario import parse_scenario
 from walker_addon.core.simulation import simulate
 
@@ -27,7 +28,7 @@ def run_push(case: tuple[float, float, float, str, float]) -> bool:
     scenario = parse_scenario(
         {
             "version": 1,
-            "walker": {"speed_mps": speed, "height_m": height, "mass_kg": 70.0 * (height / 1.75) ** 2},
+            "walker": walker_doc(height, speed),
             "max_time_s": t + 6.0,
             "pushes": [
                 {"time_s": t, "body": "torso", "force_n": [0.0, SIDES[side] * force, 0.0], "duration_s": 0.2}

@@ -32,15 +32,15 @@ GAIT_KEYS = (
 )
 
 
+def walker_doc(height: float, speed: float) -> dict:
+    """The scenario's walker of this height (mass 70 kg x (height / 1.75 m)^2) at this speed."""
+    return {"speed_mps": speed, "height_m": height, "mass_kg": 70.0 * (height / 1.75) ** 2}
+
+
 def run_case(case: tuple[float, float, float, int]) -> dict:
     speed, height, seconds, seed = case
     scenario = parse_scenario(
-        {
-            "version": 1,
-            "seed": seed,
-            "walker": {"speed_mps": speed, "height_m": height, "mass_kg": 70.0 * (height / 1.75) ** 2},
-            "max_time_s": seconds,
-        }
+        {"version": 1, "seed": seed, "walker": walker_doc(height, speed), "max_time_s": seconds}
     )
     s = Simulation(scenario).run().summary
     g = s["gait"]

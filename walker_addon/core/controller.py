@@ -33,8 +33,8 @@ import math
 from dataclasses import dataclass, replace
 
 from .anthropometry import Body
-from .gait import StepPlan, interpolate_keys, min_jerk, step_plan, swing_keys
-from .ik import Mat3, leg_ik_angles, matmul, matvec, rot_y, rot_z, transpose
+from .gait import StepPlan, interpolate_xy, min_jerk, step_plan, swing_keys
+from .ik import Mat3, leg_ik_angles, matmul, matvec, rot_zy, transpose
 
 G = 9.81
 SHIFT_S = 0.7  # the start: weight shift onto the first stance foot before the first step
@@ -103,6 +103,8 @@ DS_LIFT = 0.674
 PUSH_OFF = 0.258  # share of the body weight the trailing toes push with in that double support
 PUSH_OFF_TOE = 0.09  # m ahead of the ankle: where that push acts
 ARM_GAIN = 1.2  # shoulder swing per hip swing (counters the legs' twist of the trunk)
+ARM_ROLL = math.radians(5.0)  # the arms a little out from the trunk
+ELBOW_BEND = math.radians(15.0)  # and the elbows a little bent (more as the arm swings forward)
 # swing shares at which the ankle leaves level, is square to the shin, begins and ends levelling again
 SWING_ANKLE_U = (0.0, 0.2, 0.7, 0.92)
 SWING_NEUTRAL_RAD = math.radians(2.0)
@@ -766,7 +768,11 @@ class WalkController:
         back = b.heel_behind_ankle + 0.5 * SOLE_GAP
         front = b.foot_length - b.heel_behind_ankle + 0.5 * SOLE_GAP
         half = 0.5 * b.foot_width + 0.5 * SOLE_GAP
+        # soles further apart than their circumscribed circles cannot overlap (the usual case: a quick answer)
+        cx, r = 0.5 * (front - back), math.hypot(0.5 * (front + back), half)
         c, s = math.cos(rel_yaw), math.sin(rel_yaw)
+        if math.hypot(fx + c * cx - cx, fy + s * cx) > 2.0 * r * (1.0 + 1e-9):
+            return False
         base = ((-back, -half), (front, -half), (front, half), (-back, half))
         q = tuple((fx + c * x - s * y, fy + s * x + c * y) for x, y in base)
         for nx, ny in ((1.0, 0.0), (0.0, 1.0), (c, s), (-s, c)):
@@ -884,7 +890,7 @@ class WalkController:
         yl, yr = poses["l"][3], poses["r"][3]
         pelvis_yaw = yr + 0.5 * wrap(yl - yr)
         lean = self.lean * min(1.0, self.speed / 1.0)
-        R = matmul(rot_z(pelvis_yaw), rot_y(lean))
+        R = rot_zy(pelvis_yaw, lean)
         pz = self._pelvis_height(sp, poses)
         off = self.com_offset or (0.0, 0.0)
         px, py = self.x_r[0] - off[0], self.x_r[1] - off[1]
@@ -906,7 +912,7 @@ class WalkController:
         yl, yr = poses["l"][3], poses["r"][3]
         pelvis_yaw = yr + 0.5 * wrap(yl - yr)
         lean = self.lean * min(1.0, self.speed / 1.0)
-        R_d = matmul(rot_z(pelvis_yaw), rot_y(lean))
+        R_d = rot_zy(pelvis_yaw, lean)
         pz = self._pelvis_height(sp, poses)
         pz = max(pz, min(self.z_pelvis, m.pelvis_pos[2] - PZ_FOLLOW))  # push, never pull (PZ_FOLLOW)
         # brisk and steady (FAST_LOAD_STEADY_S): fading in over a second
@@ -926,7 +932,7 @@ class WalkController:
             hip = matvec(R, (0.0, (1.0 if sw == "l" else -1.0) * self.half_width, 0.0))
             p = m.pelvis_pos
             a_rel = matvec(rt, (x - p[0] - hip[0], y - p[1] - hip[1], z - p[2] - hip[2]))
-            foot_rot = matmul(rt, matmul(rot_z(yaw), rot_y(pitch)))
+            foot_rot = matmul(rt, rot_zy(yaw, pitch))
             a = leg_ik_angles(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, sw)
             q[f"hip_{sw}_yaw"], q[f"hip_{sw}_roll"], q[f"hip_{sw}_pitch"] = a[0], a[1], a[2]
             q[f"knee_{sw}"], q[f"ankle_{sw}_pitch"], q[f"ankle_{sw}_roll"] = a[3], a[4], a[5]
@@ -993,7 +999,7 @@ class WalkController:
             x, y, z, yaw, pitch = poses[s]
             hip = matvec(R, (0.0, (1.0 if s == "l" else -1.0) * self.half_width, 0.0))
             a_rel = matvec(rt, (x - px - hip[0], y - py - hip[1], z - pz - hip[2]))
-            foot_rot = matmul(rt, matmul(rot_z(yaw), rot_y(pitch)))
+            foot_rot = matmul(rt, rot_zy(yaw, pitch))
             a = leg_ik_angles(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, s)
             q[f"hip_{s}_yaw"], q[f"hip_{s}_roll"], q[f"hip_{s}_pitch"] = a[0], a[1], a[2]
             q[f"knee_{s}"], q[f"ankle_{s}_pitch"], q[f"ankle_{s}_roll"] = a[3], a[4], a[5]
@@ -1001,9 +1007,9 @@ class WalkController:
         for s, o in (("l", "r"), ("r", "l")):
             swing = 0.5 * (q[f"hip_{o}_pitch"] - q[f"hip_{s}_pitch"])
             q[f"shoulder_{s}_pitch"] = amp * ARM_GAIN * swing
-            q[f"shoulder_{s}_roll"] = math.radians(5.0)
+            q[f"shoulder_{s}_roll"] = ARM_ROLL
             q[f"shoulder_{s}_yaw"] = 0.0
-            q[f"elbow_{s}"] = math.radians(15.0) + max(0.0, amp * 0.6 * swing)
+            q[f"elbow_{s}"] = ELBOW_BEND + max(0.0, amp * 0.6 * swing)
         return q
 
     def attach_model(self, model) -> None:
@@ -1054,7 +1060,7 @@ class WalkController:
         tgt = self.swing_target or self.feet[sw]
         keys = swing_keys((lx, ly), (tgt.x, tgt.y), lz, self.b.ankle_height, self.clearance)
         # forwards by 85 % of the swing, then straight down: the foot never scuffs the floor moving
-        x, y, _ = interpolate_keys(keys, min(1.0, u / SWING_FORWARD_END))
+        x, y = interpolate_xy(keys, min(1.0, u / SWING_FORWARD_END))
         uc = min(1.0, u) ** 0.7
         z = lz + (self.b.ankle_height - lz) * min_jerk(u) + self.clearance * 4.0 * uc * (1.0 - uc)
         if u >= 1.0:

@@ -59,14 +59,19 @@ def swing_keys(lift_xy, land_xy, lift_z: float, land_z: float, clearance: float)
     swing fractions 0, 1/4, 1/2, 3/4, 1. The other 8 keys of the cycle are the planted stance foot.
     Returns a list of (u, x, y, z)."""
     out = []
-    for k, h in ((0, 0.0), (1, 0.75), (2, 1.0), (3, 0.6), (4, 0.0)):
-        u = k / 4.0
-        s = min_jerk(u / HORIZONTAL_END)
+    for u, s, h in _SWING_KEY_SHAPE:
         x = lift_xy[0] + (land_xy[0] - lift_xy[0]) * s
         y = lift_xy[1] + (land_xy[1] - lift_xy[1]) * s
         z = lift_z + (land_z - lift_z) * s + clearance * h
         out.append((u, x, y, z))
     return out
+
+
+# the swing keys' shares of the swing (u), of the way forward (s) and of the clearance (h)
+_SWING_KEY_SHAPE = tuple(
+    (k / 4.0, min_jerk(k / 4.0 / HORIZONTAL_END), h)
+    for k, h in ((0, 0.0), (1, 0.75), (2, 1.0), (3, 0.6), (4, 0.0))
+)
 
 
 def _catmull(p0: float, p1: float, p2: float, p3: float, t: float) -> float:
@@ -76,19 +81,12 @@ def _catmull(p0: float, p1: float, p2: float, p3: float, t: float) -> float:
     )
 
 
-def interpolate_keys(keys, u: float) -> tuple[float, float, float]:
-    """Smooth (Catmull-Rom) interpolation through the swing keys at swing fraction ``u`` in [0, 1];
-    the end keys are repeated, so the foot leaves and lands with zero vertical speed."""
+def interpolate_xy(keys, u: float) -> tuple[float, float]:
+    """Smooth (Catmull-Rom) interpolation of the swing keys' horizontal positions at swing fraction ``u`` in
+    [0, 1]; the end keys are repeated."""
     u = min(1.0, max(0.0, u))
     n = len(keys) - 1
     i = min(n - 1, int(u * n))
     t = u * n - i
-    idx = (max(0, i - 1), i, i + 1, min(n, i + 2))
-    pts = [keys[j] for j in idx]
-    xs = _catmull(pts[0][1], pts[1][1], pts[2][1], pts[3][1], t)
-    ys = _catmull(pts[0][2], pts[1][2], pts[2][2], pts[3][2], t)
-    # vertical: sine-shaped lift gives zero vertical velocity at both ends
-    z0, z1 = keys[0][3], keys[-1][3]
-    zc = (max(k[3] for k in keys) - 0.5 * (z0 + z1)) if len(keys) > 2 else 0.0
-    zs = z0 + (z1 - z0) * min_jerk(u) + zc * math.sin(math.pi * u) ** 1.5
-    return xs, ys, zs
+    p0, p1, p2, p3 = keys[max(0, i - 1)], keys[i], keys[i + 1], keys[min(n, i + 2)]
+    return _catmull(p0[1], p1[1], p2[1], p3[1], t), _catmull(p0[2], p1[2], p2[2], p3[2], t)

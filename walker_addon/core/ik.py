@@ -45,6 +45,19 @@ def rot_z(a: float) -> Mat3:
     return ((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0))
 
 
+def rot_zy(yaw: float, pitch: float) -> Mat3:
+    """``matmul(rot_z(yaw), rot_y(pitch))`` with the same arithmetic (bit for bit), without the calls (the
+    control loop builds a few per tick)."""
+    cz, sz = math.cos(yaw), math.sin(yaw)
+    cy, sy = math.cos(pitch), math.sin(pitch)
+    nz, ny = -sz, -sy
+    return (
+        (cz * cy + nz * 0.0 + 0.0 * ny, cz * 0.0 + nz * 1.0 + 0.0 * 0.0, cz * sy + nz * 0.0 + 0.0 * cy),
+        (sz * cy + cz * 0.0 + 0.0 * ny, sz * 0.0 + cz * 1.0 + 0.0 * 0.0, sz * sy + cz * 0.0 + 0.0 * cy),
+        (0.0 * cy + 0.0 * 0.0 + 1.0 * ny, 0.0 * 0.0 + 0.0 * 1.0 + 1.0 * 0.0, 0.0 * sy + 0.0 * 0.0 + 1.0 * cy),
+    )
+
+
 def matmul(a: Mat3, b: Mat3) -> Mat3:
     (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a
     (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = b
@@ -117,10 +130,13 @@ def _solve(ankle: Vec3, F: Mat3, A: float, B: float, sg) -> tuple:
     r1 = f01 * v0 + f11 * v1 + f21 * v2
     r2 = f02 * v0 + f12 * v1 + f22 * v2
     C = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
-    Cc = min(max(C, abs(A - B) + 1e-12), A + B)
+    # clamps written out (the same values as min/max, cheaper in the control loop)
+    lo, hi = abs(A - B) + 1e-12, A + B
+    Cc = lo if C < lo else (hi if C > hi else C)
     c_knee = (Cc * Cc - A * A - B * B) / (2.0 * A * B)
-    q_knee = math.acos(min(1.0, max(-1.0, c_knee)))
-    alpha = math.asin(min(1.0, max(-1.0, A * math.sin(math.pi - q_knee) / Cc)))
+    q_knee = math.acos(-1.0 if c_knee < -1.0 else (1.0 if c_knee > 1.0 else c_knee))
+    s_a = A * math.sin(math.pi - q_knee) / Cc
+    alpha = math.asin(-1.0 if s_a < -1.0 else (1.0 if s_a > 1.0 else s_a))
     q_ap = -math.atan2(r0, math.copysign(math.sqrt(r1 * r1 + r2 * r2), r2)) - alpha
     q_ar = math.atan2(r1, r2)
     if q_ar > math.pi / 2:

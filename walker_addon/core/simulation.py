@@ -156,6 +156,10 @@ class Simulation:
         self.act_qadr = np.array([m.jnt_qposadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
         self.act_index = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i): i for i in range(m.nu)}
         self._act_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu)]
+        self._act_ranges = [
+            (n, float(lo), float(hi))
+            for n, (lo, hi) in zip(self._act_names, m.actuator_ctrlrange.tolist(), strict=True)
+        ]
 
         ankle_xy = {s: (float(d.xpos[self.foot_ids[s], 0]), float(d.xpos[self.foot_ids[s], 1])) for s in "lr"}
         g = servo_gains(self.body)["ankle"]
@@ -169,8 +173,8 @@ class Simulation:
         self.step = 0
         self._ticks = 0
         self._nav_cmd = None
-        self._last_com = d.subtree_com[self.torso_id].copy()
-        self._com_vel = np.zeros(3)
+        self._last_com = d.subtree_com[self.torso_id].tolist()
+        self._com_vel = (0.0, 0.0, 0.0)
         self.controller.attach_model(self.kin_model)
         pelvis, q0 = self.controller.standing_pose(self._measure())
         d.qpos[0:3] = pelvis
@@ -213,8 +217,8 @@ class Simulation:
         self._still_since: float | None = None
         self.wall_time = 0.0
         self.done = False
-        self._last_com = d.subtree_com[self.torso_id].copy()
-        self._com_vel = np.zeros(3)
+        self._last_com = d.subtree_com[self.torso_id].tolist()
+        self._com_vel = (0.0, 0.0, 0.0)
         if self.navigator.unreachable:
             self._finish("unreachable", self.navigator.message)
         elif blocked := start_overlap(scenario, self.navigator.omap):  # the planner's map, if it built one
@@ -292,30 +296,36 @@ class Simulation:
         d = self.data
         tid = self.torso_id
         xp = d.xpos
-        com = d.subtree_com[tid]
+        com = d.subtree_com[tid].tolist()
         tick = CONTROL_DECIMATION * self.dt
-        vel = (com - self._last_com) / tick
-        self._last_com = com.copy()
-        self._com_vel = 0.5 * self._com_vel + 0.5 * vel if self.step > 0 else vel * 0.0
+        last = self._last_com
+        vel = [(com[i] - last[i]) / tick for i in range(3)]
+        self._last_com = com
+        cv = self._com_vel
+        self._com_vel = (
+            tuple(0.5 * cv[i] + 0.5 * vel[i] for i in range(3))
+            if self.step > 0
+            else tuple(v * 0.0 for v in vel)
+        )
         contact = self._scan_contacts()
         mujoco.mj_subtreeVel(self.sim_model, d)
-        angmom = d.subtree_angmom[tid]
+        angmom = d.subtree_angmom[tid].tolist()
         fl, fr = self.foot_ids["l"], self.foot_ids["r"]
         R = d.xmat[tid].tolist()
-        ml, mr = d.xmat[fl], d.xmat[fr]
-        qpos, qvel = d.qpos, d.qvel
+        ml, mr = d.xmat[fl].tolist(), d.xmat[fr].tolist()
+        qpos, qvel = d.qpos.tolist(), d.qvel.tolist()
         return Measured(
             t=self.step * self.dt,
             pelvis_pos=tuple(xp[tid].tolist()),
             pelvis_rot=(tuple(R[0:3]), tuple(R[3:6]), tuple(R[6:9])),
-            com=tuple(com.tolist()),
-            com_vel=tuple(self._com_vel.tolist()),
+            com=tuple(com),
+            com_vel=self._com_vel,
             ankle_pos={"l": tuple(xp[fl].tolist()), "r": tuple(xp[fr].tolist())},
             foot_yaw={"l": math.atan2(ml[3], ml[0]), "r": math.atan2(mr[3], mr[0])},
-            contact={"l": bool(contact[0]), "r": bool(contact[1])},
-            joint_q={n: float(qpos[a]) for n, (a, _) in self.ankle_adr.items()},
-            joint_qd={n: float(qvel[v]) for n, (_, v) in self.ankle_adr.items()},
-            angmom=(float(angmom[0]), float(angmom[1]), float(angmom[2])),
+            contact={"l": contact[0], "r": contact[1]},
+            joint_q={n: qpos[a] for n, (a, _) in self.ankle_adr.items()},
+            joint_qd={n: qvel[v] for n, (_, v) in self.ankle_adr.items()},
+            angmom=(angmom[0], angmom[1], angmom[2]),
         )
 
     # ------------------------------------------------------------------------------------------------
@@ -346,8 +356,7 @@ class Simulation:
         )
         q = self.controller.update(meas, cmd, CONTROL_DECIMATION * self.dt)
         ctrl = d.ctrl
-        ctrl[:] = [q[n] for n in self._act_names]
-        np.clip(ctrl, m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1], out=ctrl)
+        ctrl[:] = [min(hi, max(lo, q[n])) for n, lo, hi in self._act_ranges]  # the servos' target ranges
         if self.pushes:
             d.xfrc_applied[:] = 0.0
             for p in self.pushes:
@@ -388,7 +397,10 @@ class Simulation:
             self._finish("fell", f"fell at t = {self.fall_time:.2f} s")
             return
         t = self.step * self.dt
-        still = self.controller.tel.phase == "stand" and float(np.hypot(*self._com_vel[:2])) < STILL_SPEED_MPS
+        still = (
+            self.controller.tel.phase == "stand"
+            and math.hypot(self._com_vel[0], self._com_vel[1]) < STILL_SPEED_MPS
+        )
         if not still:
             self._still_since = None
         elif self._still_since is None:

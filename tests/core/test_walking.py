@@ -100,6 +100,31 @@ def test_walk_is_human_in_its_timing_and_joint_curves():
     assert 80.0 <= g["cadence_spm"] <= 130.0, g
 
 
+def _foot_pitch_deg(res, side: str) -> np.ndarray:
+    """The foot's pitch in the world (toes down positive) per frame, from its recorded orientation."""
+    q = res.body_xquat[:, res.body_index(f"foot_{side}")]
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    fwd_z = 2.0 * (x * z - w * y)  # the foot's x axis, world z component
+    return np.degrees(np.arcsin(np.clip(-fwd_z, -1.0, 1.0)))
+
+
+def test_pushes_off_at_its_own_pace():
+    """Near people's own pace the trailing foot rolls onto its toes and the ankle plantarflexes at toe-off
+    (controller.PUSH_VHAT): the ankle curve follows people's (r 0.43 with the foot lifted flat, 0.65-0.68 now at
+    1.75 m and 1.3 m/s), the ankle plantarflexes to about -6 deg just after toe-off (it never went below +2), and the swinging
+    foot is never pitched beyond a person's (at most ~70 deg toes down, as measured; without that bound it hung
+    nearly vertical, 85-88 deg)."""
+    res = _walk(1.3, seconds=30.0)
+    g = res.summary["gait"]
+    assert res.summary["status"] == "timeout", res.summary["message"]
+    assert g["ankle_r"] >= 0.6 and g["knee_r"] >= 0.9 and g["hip_r"] >= 0.9, g
+    ankle = res.summary["gait_curves_deg"]["ankle_curve_deg"]  # 0, 2, ..., 100 % of the cycle
+    assert min(ankle[28:41]) <= -4.0, ankle  # 56-80 %: toe-off and early swing (people: -20 deg)
+    keep = res.frame_time >= 3.0
+    for side in "lr":
+        assert _foot_pitch_deg(res, side)[keep].max() < 78.0
+
+
 def test_walk_result_replays_bit_for_bit():
     from walker_addon.core.result import replay
 
@@ -204,6 +229,9 @@ def test_angular_momentum_correction_keeps_the_walk_at_speed(monkeypatch):
     a 1 m/s walk at its speed: without it the same walk falls short; with it the learnt momentum at touch-down
     is the measured ~0.1 x mass x speed x height, and the correction is fully in use."""
     import walker_addon.core.controller as ctl_mod
+
+    # the push-off (controller.PUSH_VHAT) just begins at 1 m/s and speeds the walk up by itself: left out here
+    monkeypatch.setattr(ctl_mod, "PUSH_VHAT", (9.0, 9.1, 9.2, 9.3))
 
     def walk(ff: float):
         monkeypatch.setattr(ctl_mod, "ANGMOM_FF", ff)

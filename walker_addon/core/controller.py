@@ -21,8 +21,9 @@ ankle presses (SPEC.md: the paper had no balance feedback; this is what the prod
   through the stance hip, as in SIMBICON; it pushes but never pulls, and walking briskly it first yields under
   each landing), the swing leg carries the foot along its path through the swing's
   key positions (the 13 per cycle of :mod:`walker_addon.core.gait`) against the measured pelvis, so it lands
-  where it was planned in the world. The trailing heel rises before toe-off, the pelvis dips in double
-  support, the arms swing opposite to the legs by forward kinematics.
+  where it was planned in the world. The trailing heel rises before toe-off (near people's own pace the foot
+  then rolls off its toes and the ankle plantarflexes: PUSH_VHAT), the pelvis dips in double support, the
+  arms swing opposite to the legs by forward kinematics.
 - Standing, and the start's weight shift onto the first stance foot, are position control of the whole pose
   over the pendulum's planned centre of mass (both feet down: a closed chain).
 """
@@ -30,7 +31,7 @@ ankle presses (SPEC.md: the paper had no balance feedback; this is what the prod
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from .anthropometry import Body
 from .gait import StepPlan, interpolate_xy, min_jerk, step_plan, swing_keys
@@ -109,6 +110,40 @@ ELBOW_BEND = math.radians(15.0)  # and the elbows a little bent (more as the arm
 SWING_ANKLE_U = (0.0, 0.2, 0.7, 0.92)
 SWING_NEUTRAL_RAD = math.radians(2.0)
 SWING_SOLE_GAP = 0.025  # m
+# Push-off, walking near people's own pace: set points from PUSH_VHAT[0] to PUSH_VHAT[3] sqrt(g x leg length),
+# fully from [1] to [2] (1.75 m: 1.0-1.42 m/s, fully 1.27-1.33; people's own pace is about 0.42). People roll onto
+# their forefoot and plantarflex to -20 deg just after toe-off; the box foot (no toe joint) lifted flat and its
+# ankle never went below +2 deg (ankle curve r 0.43). Now the trailing heel rises higher before toe-off
+# (PUSH_HEEL_RISE instead of HEEL_RISE_MAX); the foot rolls on its toe edge over the first TOE_OFF_U of the swing
+# up to TOE_OFF_PITCH, the edge lifting TOE_OFF_LIFT meanwhile (pinned to the floor, the leg drove it down, threw
+# the body up, and 2-6 of 16 walks at 1.4 m/s fell), the ankle's torque held to TOE_OFF_TAU N*m per kg of body
+# mass over the first TOE_OFF_TAU_U of the swing (unbounded: 3 of 40 walks at 1.3 m/s fell); the swing ankle then
+# plantarflexes by up to SWING_PF more over the first SWING_PF_U of the swing (half a sine), the toes kept clear
+# of the floor and the foot's pitch under SWING_PITCH_MAX (people's foot leaves the floor pitched 60-70 deg; at
+# 85-88 deg unbounded) both as planned and as measured, the measured foot moved on by SWING_LOOK_S at its present
+# rates (bounded by the plan alone, the toes caught the floor: 6 of 8 walks of 1.5 m at 1.3 m/s fell). 60 s walks,
+# 1.75 m at 1.3 m/s: ankle r 0.43 -> 0.65-0.69, knee r 0.93 -> 0.96-0.97, no falls in 80 seeds. Not in slow
+# walking (people push off little) nor brisk walking (full push-off up to 0.47 made 1.5 m at 1.3 m/s fall in 7 of
+# 8 walks).
+PUSH_VHAT = (0.33, 0.42, 0.44, 0.47)
+PUSH_HEEL_RISE = math.radians(35.0)
+TOE_OFF_U = 0.06
+TOE_OFF_PITCH = math.radians(65.0)
+TOE_OFF_LIFT = 0.01
+TOE_OFF_TAU = 1.2
+TOE_OFF_TAU_U = 0.07
+SWING_PF = math.radians(50.0)
+SWING_PF_U = 0.3
+SWING_PITCH_MAX = math.radians(70.0)
+SWING_LOOK_S = 0.03
+# ... and in steady straight walking (as FF_STEADY_S says), fading in at PUSH_RATE per second and out at PUSH_DROP
+# (in turns and round obstacles the navigation suite's walks touched obstacles and fell more often with it: 367/378
+# reached cleanly against 375; walking straight without the wait, 354/378; with both, 375 as before), and not
+# until PUSH_CALM_S after a hurried step (pushed sideways: 100 N pushes at 1.3 m/s fell at one phase of a step
+# without this; 0.2 s pushes of 100-200 N, 3 x 24: 51/72 survived, as without the push-off)
+PUSH_RATE = 2.0
+PUSH_DROP = 20.0
+PUSH_CALM_S = 2.0
 SPEED_ADAPT = 0.2  # share of a step's relative speed shortfall added to the gait's speed scale
 SPEED_SCALE_MAX = 1.6
 SCALE_RATE = 0.3  # 1/s: how fast the scale in use may change
@@ -210,6 +245,8 @@ class Measured:
     joint_qd: dict[str, float]
     # the whole body's angular momentum about its centre of mass
     angmom: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    # each foot's pitch in the world (toes down positive)
+    foot_pitch: dict[str, float] = field(default_factory=lambda: {"l": 0.0, "r": 0.0})
 
 
 @dataclass
@@ -278,6 +315,9 @@ class WalkController:
         self.omega = math.sqrt(G / (0.55 * body.height))
         self.half_width = body.hip_half_width
         self.clearance = style.step_height_m
+        self._foot_prev: dict[str, tuple[float, float, float, float]] = {}  # swing foot at the last tick
+        self._tick_s = 0.0
+        self._want_mps = 0.0  # the speed asked for now
         self.lean = math.radians(style.torso_lean_deg)
         self.arm_scale = style.arm_swing_scale
         self.length_scale = style.step_length_scale
@@ -315,6 +355,8 @@ class WalkController:
         # forward speed x height (about 0.1 at every speed)
         self.l_end_norm = 0.0
         self.ff_now = 0.0  # the angular-momentum correction in use: 1 in steady straight walking, else 0
+        self.push_now = 0.0  # the push-off in use (PUSH_VHAT): 1 in steady straight walking, else 0
+        self._push_calm_s = 0.0  # how long the steps have not hurried
         self.steady_s = 0.0
         self._last_cmd_speed = 0.0  # the previous tick's commanded speed
         self._cmd_held_s = 0.0
@@ -449,11 +491,13 @@ class WalkController:
         return SPEED_MAX_FR * self.v_unit
 
     def update(self, m: Measured, cmd: Command, dt: float) -> dict[str, float]:
+        self._tick_s = dt
         if cmd.speed_mps > self.max_speed_mps:
             cmd = replace(cmd, speed_mps=self.max_speed_mps)
         self.cmd = cmd
         tel = self.tel
         want = 0.0 if cmd.stop else max(0.0, cmd.speed_mps)
+        self._want_mps = want
         # a commanded speed held constant (a straight walk asked for at once) is reached at ACCEL_HELD; one the
         # navigator ramps itself is followed at ACCEL
         d_cmd = abs(cmd.speed_mps - self._last_cmd_speed)  # the commanded speed's change since the last tick
@@ -490,6 +534,11 @@ class WalkController:
         self.steady_s = self.steady_s + dt if steady else 0.0
         ff_want = 1.0 if self.steady_s >= FF_STEADY_S else 0.0
         self.ff_now += max(-FF_RATE * dt, min(FF_RATE * dt, ff_want - self.ff_now))
+        # ... and not while the body has been thrown off its path (a push: the step hurries), at once
+        hurried = tel.phase == "walk" and self._hurry(m) > 0.0
+        self._push_calm_s = 0.0 if hurried else self._push_calm_s + dt
+        push_want = ff_want if self._push_calm_s >= PUSH_CALM_S else 0.0
+        self.push_now += max(-PUSH_DROP * dt, min(PUSH_RATE * dt, push_want - self.push_now))
         plan = step_plan(self.speed * self.scale_now, self.L, self.length_scale)
         if self._on_spot():
             plan = replace(
@@ -728,6 +777,23 @@ class WalkController:
         k = lambda e: min(1.0, max(0.0, e / HURRY_M))  # noqa: E731
         return max(HURRY_RATE * k(out), HURRY_WIDE_RATE * k(wide))
 
+    def _heel_rise_max(self) -> float:
+        """How far the trailing heel rises before toe-off (rad, at 1.2 m/s and faster)."""
+        ps = self._push_share()
+        return HEEL_RISE_MAX if ps <= 0.0 else mix(HEEL_RISE_MAX, PUSH_HEEL_RISE, ps)
+
+    def _push_share(self) -> float:
+        """How much of the push-off (PUSH_VHAT, TOE_OFF_*, SWING_PF*) is in use (0-1), from the speed set
+        point and the speed asked for, in steady straight walking."""
+        v_hat = self.speed / self.v_unit
+        v0, v1, v2, v3 = PUSH_VHAT
+        up = min(1.0, max(0.0, (v_hat - v0) / (v1 - v0)))
+        # fading out towards brisk walking from the faster of the set point and the speed asked for: a walk asked
+        # for briskly does not push off while it speeds up either
+        v_fast = max(self.speed, self._want_mps) / self.v_unit
+        down = min(1.0, max(0.0, (v3 - v_fast) / (v3 - v2)))
+        return up * down * self.push_now
+
     def _fast_share(self) -> float:
         """How much of the brisk-walking settings (FAST_*) are in use (0-1), from the speed set point."""
         v_hat = self.speed / self.v_unit
@@ -866,7 +932,7 @@ class WalkController:
                 t_to_lift = -swing_u * (T - Tds)
                 rise = min(HEEL_RISE_S, Tds)
                 if t_to_lift < rise and self.speed > 0.2:
-                    th = HEEL_RISE_MAX * min(1.0, self.speed / 1.2) * (1.0 - t_to_lift / rise)
+                    th = self._heel_rise_max() * min(1.0, self.speed / 1.2) * (1.0 - t_to_lift / rise)
                     poses[sw] = self._toe_pivot(self.feet[sw], th)
                 self.lift[sw] = poses[sw]
             elif swing_u <= 1.0:
@@ -880,7 +946,7 @@ class WalkController:
             t_to_lift = (T - tel.step_time) + DS_LIFT * Tds
             rise = min(HEEL_RISE_S, Tds)
             if t_to_lift < rise and self.speed > 0.2:
-                th = HEEL_RISE_MAX * min(1.0, self.speed / 1.2) * (1.0 - t_to_lift / rise)
+                th = self._heel_rise_max() * min(1.0, self.speed / 1.2) * (1.0 - t_to_lift / rise)
                 poses[st] = self._toe_pivot(self.feet[st], th)
 
         if tel.phase == "walk":
@@ -937,7 +1003,16 @@ class WalkController:
             q[f"hip_{sw}_yaw"], q[f"hip_{sw}_roll"], q[f"hip_{sw}_pitch"] = a[0], a[1], a[2]
             q[f"knee_{sw}"], q[f"ankle_{sw}_pitch"], q[f"ankle_{sw}_roll"] = a[3], a[4], a[5]
             if swing_u is not None:
-                q[f"ankle_{sw}_pitch"] = self._swing_ankle(a[4], swing_u, z)
+                ps = self._push_share()
+                tu = TOE_OFF_U * ps
+                # the swing ankle's own clock starts once the foot has rolled off its toes
+                us = max(0.0, (swing_u - tu) / (1.0 - tu)) if tu > 0.0 else swing_u
+                j = f"ankle_{sw}_pitch"
+                q[j] = self._swing_ankle(a[4], us, z, m, sw)
+                if ps > 0.0 and swing_u < TOE_OFF_TAU_U:
+                    # pushing off the toe edge: the plantarflexion torque stays within a person's
+                    tau = self.ankle_kp * (q[j] - m.joint_q[j]) - self.ankle_kv * m.joint_qd[j]
+                    self._ankle_torque(q, m, j, max(-TOE_OFF_TAU * self.b.mass, tau))
             self._stance_ankle(q, m, st)
         if PUSH_OFF > 0.0 and swing_u is not None and swing_u < 0.0:
             # double support, the trailing foot still down: its ankle pushes off (plantarflexion torque)
@@ -963,32 +1038,58 @@ class WalkController:
         """Servo target for an ankle joint that makes its position servo produce torque ``tau`` (N*m) now."""
         q[joint] = m.joint_q[joint] + (tau + self.ankle_kv * m.joint_qd[joint]) / self.ankle_kp
 
-    def _swing_ankle(self, a_level: float, u: float, z_ankle: float) -> float:
+    def _swing_ankle(self, a_level: float, u: float, z_ankle: float, m: Measured, sw: str) -> float:
         """Swing ankle angle (qpos, dorsiflexion positive): from the sole kept level at lift-off towards the
-        foot square to the shin through mid-swing, as people carry it, and level again for the landing; never
-        so far that the toes or the heel come within SWING_SOLE_GAP of the ground. ``a_level`` is the angle
-        that keeps the sole level."""
-        if u <= SWING_ANKLE_U[0] or u >= SWING_ANKLE_U[3]:
+        foot square to the shin through mid-swing, as people carry it, and level again for the landing (with
+        the push-off, plantarflexed further early in the swing: SWING_PF); never so far that the toes or the
+        heel come within SWING_SOLE_GAP of the ground. ``a_level`` is the angle that keeps the sole level,
+        ``z_ankle`` the planned ankle height."""
+        u0, u1, u2, u3 = SWING_ANKLE_U
+        if u <= u0 or u >= u3:
             return a_level
-        if u < SWING_ANKLE_U[1]:
-            k = min_jerk((u - SWING_ANKLE_U[0]) / (SWING_ANKLE_U[1] - SWING_ANKLE_U[0]))
-        elif u <= SWING_ANKLE_U[2]:
+        if u < u1:
+            k = min_jerk((u - u0) / (u1 - u0))
+        elif u <= u2:
             k = 1.0
         else:
-            k = 1.0 - min_jerk((u - SWING_ANKLE_U[2]) / (SWING_ANKLE_U[3] - SWING_ANKLE_U[2]))
+            k = 1.0 - min_jerk((u - u2) / (u3 - u2))
         want = a_level + (SWING_NEUTRAL_RAD - a_level) * k
-        th = a_level - want  # the foot's pitch in the world, toes down positive
+        ps = self._push_share()
+        if u < SWING_PF_U:
+            want -= SWING_PF * ps * math.sin(math.pi * u / SWING_PF_U)
+        th = min(SWING_PITCH_MAX, a_level - want)  # the foot's pitch in the world, toes down positive
         h = self.b.ankle_height
         toe = self.b.foot_length - self.b.heel_behind_ankle
         heel = self.b.heel_behind_ankle
         room = z_ankle - SWING_SOLE_GAP
+        # with the push-off, the real foot too (it lags the plan): its ankle height and pitch now, moved on by
+        # SWING_LOOK_S at their present rates (the pitch by the shin's rotation: foot pitch + ankle angle)
+        meas = th > 0.0 and ps > 0.0
+        ank = m.joint_q[f"ankle_{sw}_pitch"]
+        z_real, p_real = m.ankle_pos[sw][2], m.foot_pitch[sw]
+        prev = self._foot_prev.get(sw)
+        self._foot_prev[sw] = (m.t, z_real, p_real, ank)
+        if prev is not None and 0.0 < m.t - prev[0] <= 2.0 * self._tick_s:
+            dtp = m.t - prev[0]
+            shank_rate = ((p_real + ank) - (prev[2] + prev[3])) / dtp
+            z_real = min(z_real, z_real + (z_real - prev[1]) / dtp * SWING_LOOK_S)
+            p_real = p_real + max(0.0, shank_rate) * SWING_LOOK_S
+        if meas:
+            room = min(room, z_real)
         # the lowest point of the sole (toe edge when toes down, heel edge when toes up) stays above the gap
+        lim = th
         for _ in range(2):
-            if th > 0.0 and h * math.cos(th) + toe * math.sin(th) > room:
-                th = max(0.0, math.asin(max(-1.0, min(1.0, (room - h * math.cos(th)) / toe))))
-            elif th < 0.0 and h * math.cos(th) - heel * math.sin(th) > room:
-                th = min(0.0, -math.asin(max(-1.0, min(1.0, (room - h * math.cos(th)) / heel))))
-        return a_level - th
+            if lim > 0.0 and h * math.cos(lim) + toe * math.sin(lim) > room:
+                lim = max(0.0, math.asin(max(-1.0, min(1.0, (room - h * math.cos(lim)) / toe))))
+            elif lim < 0.0 and h * math.cos(lim) - heel * math.sin(lim) > room:
+                lim = min(0.0, -math.asin(max(-1.0, min(1.0, (room - h * math.cos(lim)) / heel))))
+        a = a_level - lim
+        if meas:
+            # the ankle angle that puts the real foot at that limit and under SWING_PITCH_MAX, the shin where it is
+            if lim != th:
+                a = max(a, ank + p_real - lim)
+            a = max(a, ank + p_real - SWING_PITCH_MAX)
+        return a
 
     def _pose(self, px: float, py: float, pz: float, R: Mat3, poses) -> dict[str, float]:
         """Joint angles: legs by the analytic IK of the feet relative to the pelvis; arms by forward kinematics,
@@ -1057,6 +1158,17 @@ class WalkController:
 
     def _swing_pose(self, sw: str, u: float) -> tuple[float, float, float, float, float]:
         lx, ly, lz, lyaw, lpitch = self.lift[sw]
+        tu = TOE_OFF_U * self._push_share()
+        if tu > 0.0:
+            # push-off: the foot first rolls on its toe edge (lifting it a little), then swings from there
+            th_to = max(lpitch, TOE_OFF_PITCH * min(1.0, self.speed / 1.2))
+            if u < tu:
+                k = min_jerk(u / tu)
+                x, y, z, yaw, pitch = self._toe_pivot(self.feet[sw], lpitch + (th_to - lpitch) * k)
+                return (x, y, z + TOE_OFF_LIFT * k, yaw, pitch)
+            lx, ly, lz, lyaw, lpitch = self._toe_pivot(self.feet[sw], th_to)
+            lz += TOE_OFF_LIFT
+            u = (u - tu) / (1.0 - tu)
         tgt = self.swing_target or self.feet[sw]
         keys = swing_keys((lx, ly), (tgt.x, tgt.y), lz, self.b.ankle_height, self.clearance)
         # forwards by 85 % of the swing, then straight down: the foot never scuffs the floor moving

@@ -326,6 +326,10 @@ class Simulation:
             joint_q={n: qpos[a] for n, (a, _) in self.ankle_adr.items()},
             joint_qd={n: qvel[v] for n, (_, v) in self.ankle_adr.items()},
             angmom=(angmom[0], angmom[1], angmom[2]),
+            foot_pitch={
+                "l": math.atan2(-ml[6], math.hypot(ml[0], ml[3])),
+                "r": math.atan2(-mr[6], math.hypot(mr[0], mr[3])),
+            },
         )
 
     # ------------------------------------------------------------------------------------------------

@@ -357,6 +357,7 @@ class WalkController:
         self.ff_now = 0.0  # the angular-momentum correction in use: 1 in steady straight walking, else 0
         self.push_now = 0.0  # the push-off in use (PUSH_VHAT): 1 in steady straight walking, else 0
         self._push_calm_s = 0.0  # how long the steps have not hurried
+        self._push = 0.0  # the push-off's share this tick
         self.steady_s = 0.0
         self._last_cmd_speed = 0.0  # the previous tick's commanded speed
         self._cmd_held_s = 0.0
@@ -535,10 +536,12 @@ class WalkController:
         ff_want = 1.0 if self.steady_s >= FF_STEADY_S else 0.0
         self.ff_now += max(-FF_RATE * dt, min(FF_RATE * dt, ff_want - self.ff_now))
         # ... and not while the body has been thrown off its path (a push: the step hurries), at once
-        hurried = tel.phase == "walk" and self._hurry(m) > 0.0
+        hurry = self._hurry(m) if tel.phase == "walk" else 0.0  # used by the step's clock below too
+        hurried = hurry > 0.0
         self._push_calm_s = 0.0 if hurried else self._push_calm_s + dt
         push_want = ff_want if self._push_calm_s >= PUSH_CALM_S else 0.0
         self.push_now += max(-PUSH_DROP * dt, min(PUSH_RATE * dt, push_want - self.push_now))
+        self._push = self._push_share_now()
         plan = step_plan(self.speed * self.scale_now, self.L, self.length_scale)
         if self._on_spot():
             plan = replace(
@@ -591,7 +594,7 @@ class WalkController:
                 tel.step_index = 0
                 zmp = self.feet[tel.stance].cop()
         else:
-            tel.step_time += dt * (1.0 + self._hurry(m))
+            tel.step_time += dt * (1.0 + hurry)
             sp = tel.plan or plan
             T = sp.step_time_s
             t_sw = T - sp.double_support_s
@@ -783,6 +786,10 @@ class WalkController:
         return HEEL_RISE_MAX if ps <= 0.0 else mix(HEEL_RISE_MAX, PUSH_HEEL_RISE, ps)
 
     def _push_share(self) -> float:
+        """How much of the push-off is in use this tick (see :meth:`_push_share_now`)."""
+        return self._push
+
+    def _push_share_now(self) -> float:
         """How much of the push-off (PUSH_VHAT, TOE_OFF_*, SWING_PF*) is in use (0-1), from the speed set
         point and the speed asked for, in steady straight walking."""
         v_hat = self.speed / self.v_unit

@@ -122,7 +122,7 @@ SWING_SOLE_GAP = 0.025  # m
 # of the floor and the foot's pitch under SWING_PITCH_MAX (people's foot leaves the floor pitched 60-70 deg; at
 # 85-88 deg unbounded) both as planned and as measured, the measured foot moved on by SWING_LOOK_S at its present
 # rates (bounded by the plan alone, the toes caught the floor: 6 of 8 walks of 1.5 m at 1.3 m/s fell). 60 s walks,
-# 1.75 m at 1.3 m/s: ankle r 0.43 -> 0.65-0.69, knee r 0.93 -> 0.96-0.97, no falls in 80 seeds. Not in slow
+# 1.75 m at 1.3 m/s: ankle r 0.43 -> 0.65-0.69, knee r 0.93 -> 0.96-0.97, no falls in 40 seeds. Not in slow
 # walking (people push off little) nor brisk walking (full push-off up to 0.47 made 1.5 m at 1.3 m/s fall in 7 of
 # 8 walks).
 PUSH_VHAT = (0.33, 0.42, 0.44, 0.47)

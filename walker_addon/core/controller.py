@@ -1069,18 +1069,10 @@ class WalkController:
         toe = self.b.foot_length - self.b.heel_behind_ankle
         heel = self.b.heel_behind_ankle
         room = z_ankle - SWING_SOLE_GAP
-        # with the push-off, the real foot too (it lags the plan): its ankle height and pitch now, moved on by
-        # SWING_LOOK_S at their present rates (the pitch by the shin's rotation: foot pitch + ankle angle)
+        # with the push-off, the real foot too (it lags the plan)
         meas = th > 0.0 and ps > 0.0
         ank = m.joint_q[f"ankle_{sw}_pitch"]
-        z_real, p_real = m.ankle_pos[sw][2], m.foot_pitch[sw]
-        prev = self._foot_prev.get(sw)
-        self._foot_prev[sw] = (m.t, z_real, p_real, ank)
-        if prev is not None and 0.0 < m.t - prev[0] <= 2.0 * self._tick_s:
-            dtp = m.t - prev[0]
-            shank_rate = ((p_real + ank) - (prev[2] + prev[3])) / dtp
-            z_real = min(z_real, z_real + (z_real - prev[1]) / dtp * SWING_LOOK_S)
-            p_real = p_real + max(0.0, shank_rate) * SWING_LOOK_S
+        z_real, p_real = self._swing_foot_ahead(m, sw)
         if meas:
             room = min(room, z_real)
         # the lowest point of the sole (toe edge when toes down, heel edge when toes up) stays above the gap
@@ -1097,6 +1089,21 @@ class WalkController:
                 a = max(a, ank + p_real - lim)
             a = max(a, ank + p_real - SWING_PITCH_MAX)
         return a
+
+    def _swing_foot_ahead(self, m: Measured, sw: str) -> tuple[float, float]:
+        """The swing foot's ankle height and pitch (toes down positive) now, moved on by SWING_LOOK_S at their
+        rates since the last tick (the pitch by the shin's rotation, foot pitch + ankle angle; the height only
+        when it falls)."""
+        ank = m.joint_q[f"ankle_{sw}_pitch"]
+        z, p = m.ankle_pos[sw][2], m.foot_pitch[sw]
+        prev = self._foot_prev.get(sw)
+        self._foot_prev[sw] = (m.t, z, p, ank)
+        if prev is not None and 0.0 < m.t - prev[0] <= 2.0 * self._tick_s:
+            dtp = m.t - prev[0]
+            shank_rate = ((p + ank) - (prev[2] + prev[3])) / dtp
+            z = min(z, z + (z - prev[1]) / dtp * SWING_LOOK_S)
+            p = p + max(0.0, shank_rate) * SWING_LOOK_S
+        return z, p
 
     def _pose(self, px: float, py: float, pz: float, R: Mat3, poses) -> dict[str, float]:
         """Joint angles: legs by the analytic IK of the feet relative to the pelvis; arms by forward kinematics,

@@ -357,7 +357,7 @@ class WalkController:
         self.ff_now = 0.0  # the angular-momentum correction in use: 1 in steady straight walking, else 0
         self.push_now = 0.0  # the push-off in use (PUSH_VHAT): 1 in steady straight walking, else 0
         self._push_calm_s = 0.0  # how long the steps have not hurried
-        self._push = 0.0  # the push-off's share this tick
+        self._push = 0.0  # the push-off's share this tick (_push_share, once per tick)
         self.steady_s = 0.0
         self._last_cmd_speed = 0.0  # the previous tick's commanded speed
         self._cmd_held_s = 0.0
@@ -541,7 +541,7 @@ class WalkController:
         self._push_calm_s = 0.0 if hurried else self._push_calm_s + dt
         push_want = ff_want if self._push_calm_s >= PUSH_CALM_S else 0.0
         self.push_now += max(-PUSH_DROP * dt, min(PUSH_RATE * dt, push_want - self.push_now))
-        self._push = self._push_share_now()
+        self._push = self._push_share()
         plan = step_plan(self.speed * self.scale_now, self.L, self.length_scale)
         if self._on_spot():
             plan = replace(
@@ -782,14 +782,10 @@ class WalkController:
 
     def _heel_rise_max(self) -> float:
         """How far the trailing heel rises before toe-off (rad, at 1.2 m/s and faster)."""
-        ps = self._push_share()
+        ps = self._push
         return HEEL_RISE_MAX if ps <= 0.0 else mix(HEEL_RISE_MAX, PUSH_HEEL_RISE, ps)
 
     def _push_share(self) -> float:
-        """How much of the push-off is in use this tick (see :meth:`_push_share_now`)."""
-        return self._push
-
-    def _push_share_now(self) -> float:
         """How much of the push-off (PUSH_VHAT, TOE_OFF_*, SWING_PF*) is in use (0-1), from the speed set
         point and the speed asked for, in steady straight walking."""
         v_hat = self.speed / self.v_unit
@@ -1010,7 +1006,7 @@ class WalkController:
             q[f"hip_{sw}_yaw"], q[f"hip_{sw}_roll"], q[f"hip_{sw}_pitch"] = a[0], a[1], a[2]
             q[f"knee_{sw}"], q[f"ankle_{sw}_pitch"], q[f"ankle_{sw}_roll"] = a[3], a[4], a[5]
             if swing_u is not None:
-                ps = self._push_share()
+                ps = self._push
                 tu = TOE_OFF_U * ps
                 # the swing ankle's own clock starts once the foot has rolled off its toes
                 us = max(0.0, (swing_u - tu) / (1.0 - tu)) if tu > 0.0 else swing_u
@@ -1061,7 +1057,7 @@ class WalkController:
         else:
             k = 1.0 - min_jerk((u - u2) / (u3 - u2))
         want = a_level + (SWING_NEUTRAL_RAD - a_level) * k
-        ps = self._push_share()
+        ps = self._push
         if u < SWING_PF_U:
             want -= SWING_PF * ps * math.sin(math.pi * u / SWING_PF_U)
         th = min(SWING_PITCH_MAX, a_level - want)  # the foot's pitch in the world, toes down positive
@@ -1172,7 +1168,7 @@ class WalkController:
 
     def _swing_pose(self, sw: str, u: float) -> tuple[float, float, float, float, float]:
         lx, ly, lz, lyaw, lpitch = self.lift[sw]
-        tu = TOE_OFF_U * self._push_share()
+        tu = TOE_OFF_U * self._push
         if tu > 0.0:
             # push-off: the foot first rolls on its toe edge (lifting it a little), then swings from there
             th_to = max(lpitch, TOE_OFF_PITCH * min(1.0, self.speed / 1.2))

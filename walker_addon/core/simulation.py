@@ -155,10 +155,9 @@ class Simulation:
         self._contact_cache = (False, False, False, False)
         self.act_qadr = np.array([m.jnt_qposadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
         self.act_index = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i): i for i in range(m.nu)}
-        self._act_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu)]
-        self._act_ranges = [
-            (n, float(lo), float(hi))
-            for n, (lo, hi) in zip(self._act_names, m.actuator_ctrlrange.tolist(), strict=True)
+        self._act_ranges = [  # (name, lowest, highest servo target) per actuator, in ctrl order
+            (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i), float(lo), float(hi))
+            for i, (lo, hi) in enumerate(m.actuator_ctrlrange.tolist())
         ]
 
         ankle_xy = {s: (float(d.xpos[self.foot_ids[s], 0]), float(d.xpos[self.foot_ids[s], 1])) for s in "lr"}

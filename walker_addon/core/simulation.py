@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import operator
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -155,10 +156,12 @@ class Simulation:
         self._contact_cache = (False, False, False, False)
         self.act_qadr = np.array([m.jnt_qposadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
         self.act_index = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i): i for i in range(m.nu)}
-        self._act_ranges = [  # (name, lowest, highest servo target) per actuator, in ctrl order
-            (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i), float(lo), float(hi))
-            for i, (lo, hi) in enumerate(m.actuator_ctrlrange.tolist())
-        ]
+        # the servo targets in ctrl order from the controller's joint-name dict, and their ranges
+        self._act_targets = operator.itemgetter(
+            *(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu))
+        )
+        self._act_lo = m.actuator_ctrlrange[:, 0].copy()
+        self._act_hi = m.actuator_ctrlrange[:, 1].copy()
 
         ankle_xy = {s: (float(d.xpos[self.foot_ids[s], 0]), float(d.xpos[self.foot_ids[s], 1])) for s in "lr"}
         g = servo_gains(self.body)["ankle"]
@@ -168,6 +171,8 @@ class Simulation:
             n: (int(m.jnt_qposadr[m.joint(n).id]), int(m.jnt_dofadr[m.joint(n).id]))
             for n in self.ankle_joints
         }
+        self._ankle_qadr = np.array([self.ankle_adr[n][0] for n in self.ankle_joints])
+        self._ankle_dofadr = np.array([self.ankle_adr[n][1] for n in self.ankle_joints])
         # start in the controller's own standing pose (knees as it holds them), soles on the floor
         self.step = 0
         self._ticks = 0
@@ -232,6 +237,10 @@ class Simulation:
         self.data = mujoco.MjData(m)
         if state is not None:
             mujoco.mj_setState(m, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
+        d = self.data
+        # the arrays read every control tick, as views of this data's memory (each attribute access of
+        # MjData builds a new array object)
+        self._views = (d.xpos, d.xmat, d.subtree_com, d.subtree_angmom, d.qpos, d.qvel, d.ctrl)
         self.sole_gids = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"sole_{s}") for s in "lr"}
         self.floor_gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
         self._obstacle_set = frozenset(_obstacle_geoms(m))
@@ -292,39 +301,37 @@ class Simulation:
         return fell
 
     def _measure(self) -> Measured:
-        d = self.data
+        xp, xm, scom, sam, qp, qv, _ = self._views
         tid = self.torso_id
-        xp = d.xpos
-        com = d.subtree_com[tid].tolist()
-        tick = CONTROL_DECIMATION * self.dt
-        last = self._last_com
-        vel = [(com[i] - last[i]) / tick for i in range(3)]
-        self._last_com = com
-        cv = self._com_vel
-        self._com_vel = (
-            tuple(0.5 * cv[i] + 0.5 * vel[i] for i in range(3))
-            if self.step > 0
-            else tuple(v * 0.0 for v in vel)
-        )
-        contact = self._scan_contacts()
-        mujoco.mj_subtreeVel(self.sim_model, d)
-        angmom = d.subtree_angmom[tid].tolist()
         fl, fr = self.foot_ids["l"], self.foot_ids["r"]
-        R = d.xmat[tid].tolist()
-        ml, mr = d.xmat[fl].tolist(), d.xmat[fr].tolist()
-        qpos, qvel = d.qpos.tolist(), d.qvel.tolist()
+        com = scom[tid].tolist()
+        c0, c1, c2 = com
+        tick = CONTROL_DECIMATION * self.dt
+        l0, l1, l2 = self._last_com
+        v0, v1, v2 = (c0 - l0) / tick, (c1 - l1) / tick, (c2 - l2) / tick
+        self._last_com = com
+        if self.step > 0:
+            cv = self._com_vel
+            self._com_vel = (0.5 * cv[0] + 0.5 * v0, 0.5 * cv[1] + 0.5 * v1, 0.5 * cv[2] + 0.5 * v2)
+        else:
+            self._com_vel = (v0 * 0.0, v1 * 0.0, v2 * 0.0)
+        contact = self._scan_contacts()
+        mujoco.mj_subtreeVel(self.sim_model, self.data)
+        R = xm[tid].tolist()
+        ml, mr = xm[fl].tolist(), xm[fr].tolist()
+        names = self.ankle_joints
         return Measured(
             t=self.step * self.dt,
             pelvis_pos=tuple(xp[tid].tolist()),
             pelvis_rot=(tuple(R[0:3]), tuple(R[3:6]), tuple(R[6:9])),
-            com=tuple(com),
+            com=(c0, c1, c2),
             com_vel=self._com_vel,
             ankle_pos={"l": tuple(xp[fl].tolist()), "r": tuple(xp[fr].tolist())},
             foot_yaw={"l": math.atan2(ml[3], ml[0]), "r": math.atan2(mr[3], mr[0])},
             contact={"l": contact[0], "r": contact[1]},
-            joint_q={n: qpos[a] for n, (a, _) in self.ankle_adr.items()},
-            joint_qd={n: qvel[v] for n, (_, v) in self.ankle_adr.items()},
-            angmom=(angmom[0], angmom[1], angmom[2]),
+            joint_q=dict(zip(names, qp[self._ankle_qadr].tolist(), strict=True)),
+            joint_qd=dict(zip(names, qv[self._ankle_dofadr].tolist(), strict=True)),
+            angmom=tuple(sam[tid].tolist()),
             foot_pitch={
                 "l": math.atan2(-ml[6], math.hypot(ml[0], ml[3])),
                 "r": math.atan2(-mr[6], math.hypot(mr[0], mr[3])),
@@ -358,8 +365,9 @@ class Simulation:
             stop=nav.done or nav.speed_mps <= 0.0 and abs(nav.yaw_rate_rps) < 1e-3,
         )
         q = self.controller.update(meas, cmd, CONTROL_DECIMATION * self.dt)
-        ctrl = d.ctrl
-        ctrl[:] = [min(hi, max(lo, q[n])) for n, lo, hi in self._act_ranges]  # the servos' target ranges
+        ctrl = self._views[6]
+        ctrl[:] = self._act_targets(q)
+        np.minimum(np.maximum(ctrl, self._act_lo, out=ctrl), self._act_hi, out=ctrl)  # the servos' ranges
         if self.pushes:
             d.xfrc_applied[:] = 0.0
             for p in self.pushes:

@@ -266,8 +266,12 @@ def test_angular_momentum_correction_moves_the_capture_point_back_by_what_is_to_
     )  # L_pitch = -3
     ctl.speed, ctl.l_end_norm = 1.0, 0.1
     ctl.ff_now = 0.0
+    ctl._ff = ctl._ff_share()  # the share in use, as each control tick computes it
+    assert ctl._ff == 0.0
     assert ctl._angmom_ahead(m, st, (0.0, 0.0)) == (0.0, 0.0)
     ctl.ff_now = 1.0
+    ctl._ff = ctl._ff_share()
+    assert ctl._ff == 1.0
     x, y = ctl._angmom_ahead(m, st, (0.0, 0.0))
     l_end = 0.1 * ctl.b.mass * 1.0 * ctl.b.height
     d = -ANGMOM_FF * (l_end + 3.0) * ctl.omega / (ctl.b.mass * G)

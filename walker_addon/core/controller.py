@@ -225,6 +225,16 @@ def mix(a: float, b: float, k: float) -> float:
     return a + k * (b - a)
 
 
+# each side's joints in leg-IK order, and (shoulder pitch, roll, yaw, elbow) of the left and the right arm
+_LEG_JOINTS = {
+    s: (f"hip_{s}_yaw", f"hip_{s}_roll", f"hip_{s}_pitch", f"knee_{s}", f"ankle_{s}_pitch", f"ankle_{s}_roll")
+    for s in "lr"
+}
+_ARM_JOINTS = tuple(
+    (f"shoulder_{s}_pitch", f"shoulder_{s}_roll", f"shoulder_{s}_yaw", f"elbow_{s}") for s in "lr"
+)
+
+
 def wrap(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
@@ -314,6 +324,14 @@ class WalkController:
         self.z_pelvis = body.hip_height - PELVIS_DROP * body.height
         self.omega = math.sqrt(G / (0.55 * body.height))
         self.half_width = body.hip_half_width
+        # each hip joint centre from the pelvis origin, in the pelvis frame
+        self._hip_vec = {"l": (0.0, self.half_width, 0.0), "r": (0.0, -1.0 * self.half_width, 0.0)}
+        # where the centre of pressure may go in a sole's frame: behind, ahead of the ankle and to each side
+        self._cop_box = (
+            body.heel_behind_ankle - SOLE_MARGIN,
+            body.foot_length - body.heel_behind_ankle - SOLE_MARGIN - 0.03,
+            0.5 * body.foot_width - SOLE_MARGIN,
+        )
         self.clearance = style.step_height_m
         self._foot_prev: dict[str, tuple[float, float, float, float]] = {}  # swing foot at the last tick
         self._tick_s = 0.0
@@ -321,6 +339,8 @@ class WalkController:
         self.lean = math.radians(style.torso_lean_deg)
         self.arm_scale = style.arm_swing_scale
         self.length_scale = style.step_length_scale
+        # the last step plan and the speed it is for
+        self._plan_v, self._plan = 0.0, step_plan(0.0, self.L, self.length_scale)
         self.tel = GaitTelemetry()
         self.speed = 0.0
         self.cmd_speed = 0.0
@@ -358,6 +378,7 @@ class WalkController:
         self.push_now = 0.0  # the push-off in use (PUSH_VHAT): 1 in steady straight walking, else 0
         self._push_calm_s = 0.0  # how long the steps have not hurried
         self._push = 0.0  # the push-off's share this tick (_push_share, once per tick)
+        self._fast = self._ff = 0.0  # and the brisk-walking and angular-momentum shares (likewise)
         self.steady_s = 0.0
         self._last_cmd_speed = 0.0  # the previous tick's commanded speed
         self._cmd_held_s = 0.0
@@ -466,11 +487,9 @@ class WalkController:
         c, s = math.cos(foot.yaw), math.sin(foot.yaw)
         dx, dy = p[0] - foot.x, p[1] - foot.y
         fx, fy = c * dx + s * dy, -s * dx + c * dy
-        back = self.b.heel_behind_ankle - SOLE_MARGIN
-        front = self.b.foot_length - self.b.heel_behind_ankle - SOLE_MARGIN - 0.03
-        half = 0.5 * self.b.foot_width - SOLE_MARGIN
-        fx = max(-back, min(front, fx))
-        fy = max(-half, min(half, fy))
+        back, front, half = self._cop_box
+        fx = -back if fx < -back else (front if fx > front else fx)
+        fy = -half if fy < -half else (half if fy > half else fy)
         return foot.x + c * fx - s * fy, foot.y + s * fx + c * fy
 
     def _advance_pattern(self, zmp: tuple[float, float], dt: float) -> None:
@@ -542,7 +561,12 @@ class WalkController:
         push_want = ff_want if self._push_calm_s >= PUSH_CALM_S else 0.0
         self.push_now += max(-PUSH_DROP * dt, min(PUSH_RATE * dt, push_want - self.push_now))
         self._push = self._push_share()
-        plan = step_plan(self.speed * self.scale_now, self.L, self.length_scale)
+        # the brisk-walking and angular-momentum shares, read several times in the tick
+        self._fast, self._ff = self._fast_share(), self._ff_share()
+        v_plan = self.speed * self.scale_now
+        if v_plan != self._plan_v:  # the same speed (steady walking): the same plan
+            self._plan_v, self._plan = v_plan, step_plan(v_plan, self.L, self.length_scale)
+        plan = self._plan
         if self._on_spot():
             plan = replace(
                 plan,
@@ -728,7 +752,7 @@ class WalkController:
             # split into the walking direction and sideways; correct each partly (the prediction is a model)
             mc0, ms0 = math.cos(st.yaw), math.sin(st.yaw)
             ef, el = mc0 * ex + ms0 * ey, -ms0 * ex + mc0 * ey
-            fast = self._fast_share()
+            fast = self._fast
             ef *= mix(STEP_GAIN_FWD, FAST_GAIN_FWD, fast)
             el *= STEP_GAIN_LAT
             dx, dy = mc0 * ef - ms0 * el, ms0 * ef + mc0 * el
@@ -759,7 +783,7 @@ class WalkController:
         self._l_pitch, self._v_fwd = lp, v
         if ANGMOM_FF <= 0.0:
             return xi
-        gain = ANGMOM_FF * self._ff_share()
+        gain = ANGMOM_FF * self._ff
         l_end = self.l_end_norm * self.b.mass * v * self.b.height
         d = -gain * (l_end - lp) * self.omega / (self.b.mass * G)  # -(change) / (m z omega), z = g / omega^2
         return xi[0] + d * cy, xi[1] + d * sy
@@ -907,7 +931,7 @@ class WalkController:
     def _plan_speed_cap(self) -> float:
         """The fastest plan the gait handles steadily (m/s): higher in steady straight walking with the
         angular-momentum correction on."""
-        k = self._ff_share()
+        k = self._ff
         return min(
             mix(PLAN_SPEED_CAP_FR, FF_PLAN_CAP_FR, k) * self.v_unit,
             mix(PLAN_SPEED_CAP_MPS, FF_PLAN_CAP_MPS, k),
@@ -985,7 +1009,7 @@ class WalkController:
         pz = self._pelvis_height(sp, poses)
         pz = max(pz, min(self.z_pelvis, m.pelvis_pos[2] - PZ_FOLLOW))  # push, never pull (PZ_FOLLOW)
         # brisk and steady (FAST_LOAD_STEADY_S): fading in over a second
-        kf = self._fast_share() * min(1.0, max(0.0, self.steady_s - FAST_LOAD_STEADY_S))
+        kf = self._fast * min(1.0, max(0.0, self.steady_s - FAST_LOAD_STEADY_S))
         if kf > 0.0 and tel.step_time < FAST_LOAD_S and pz > m.pelvis_pos[2]:
             # brisk walking, the loading response (FAST_LOAD_S): the leg's push back up grows from nothing
             stiff = mix(1.0, min_jerk(tel.step_time / FAST_LOAD_S), kf)
@@ -998,13 +1022,12 @@ class WalkController:
             R = m.pelvis_rot
             rt = transpose(R)
             x, y, z, yaw, pitch = poses[sw]
-            hip = matvec(R, (0.0, (1.0 if sw == "l" else -1.0) * self.half_width, 0.0))
+            hip = matvec(R, self._hip_vec[sw])
             p = m.pelvis_pos
             a_rel = matvec(rt, (x - p[0] - hip[0], y - p[1] - hip[1], z - p[2] - hip[2]))
             foot_rot = matmul(rt, rot_zy(yaw, pitch))
             a = leg_ik_angles(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, sw)
-            q[f"hip_{sw}_yaw"], q[f"hip_{sw}_roll"], q[f"hip_{sw}_pitch"] = a[0], a[1], a[2]
-            q[f"knee_{sw}"], q[f"ankle_{sw}_pitch"], q[f"ankle_{sw}_roll"] = a[3], a[4], a[5]
+            q.update(zip(_LEG_JOINTS[sw], a, strict=True))
             if swing_u is not None:
                 ps = self._push
                 tu = TOE_OFF_U * ps
@@ -1106,21 +1129,20 @@ class WalkController:
         opposite to the legs."""
         q: dict[str, float] = {}
         rt = transpose(R)
+        thigh, shank = self.b.thigh.length, self.b.shank.length
         for s in "lr":
             x, y, z, yaw, pitch = poses[s]
-            hip = matvec(R, (0.0, (1.0 if s == "l" else -1.0) * self.half_width, 0.0))
+            hip = matvec(R, self._hip_vec[s])
             a_rel = matvec(rt, (x - px - hip[0], y - py - hip[1], z - pz - hip[2]))
             foot_rot = matmul(rt, rot_zy(yaw, pitch))
-            a = leg_ik_angles(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, s)
-            q[f"hip_{s}_yaw"], q[f"hip_{s}_roll"], q[f"hip_{s}_pitch"] = a[0], a[1], a[2]
-            q[f"knee_{s}"], q[f"ankle_{s}_pitch"], q[f"ankle_{s}_roll"] = a[3], a[4], a[5]
+            q.update(zip(_LEG_JOINTS[s], leg_ik_angles(a_rel, foot_rot, thigh, shank, s), strict=True))
         amp = self.arm_scale
-        for s, o in (("l", "r"), ("r", "l")):
-            swing = 0.5 * (q[f"hip_{o}_pitch"] - q[f"hip_{s}_pitch"])
-            q[f"shoulder_{s}_pitch"] = amp * ARM_GAIN * swing
-            q[f"shoulder_{s}_roll"] = ARM_ROLL
-            q[f"shoulder_{s}_yaw"] = 0.0
-            q[f"elbow_{s}"] = ELBOW_BEND + max(0.0, amp * 0.6 * swing)
+        hl, hr = q["hip_l_pitch"], q["hip_r_pitch"]
+        for (sp, sr, sy, el), swing in zip(_ARM_JOINTS, (0.5 * (hr - hl), 0.5 * (hl - hr)), strict=True):
+            q[sp] = amp * ARM_GAIN * swing
+            q[sr] = ARM_ROLL
+            q[sy] = 0.0
+            q[el] = ELBOW_BEND + max(0.0, amp * 0.6 * swing)
         return q
 
     def attach_model(self, model) -> None:
@@ -1212,6 +1234,6 @@ class WalkController:
         dip = DIP_SCALE * max(0.0, top - z_ds)
         # brisk walking: the dip's vertical acceleration (0.5 dip (2 pi / T)^2 at its top and bottom) stays bounded
         wp = 2.0 * math.pi / sp.step_time_s
-        dip -= self._fast_share() * max(0.0, dip - 2.0 * FAST_DIP_ACCEL * G / (wp * wp))
+        dip -= self._fast * max(0.0, dip - 2.0 * FAST_DIP_ACCEL * G / (wp * wp))
         ph = 2.0 * math.pi * tel.step_time / sp.step_time_s
         return top - dip * 0.5 * (1.0 + math.cos(ph))

@@ -177,6 +177,7 @@ class Simulation:
         self.step = 0
         self._ticks = 0
         self._nav_cmd = None
+        self._cmd = Command()  # the controller's command, rebuilt with each route reading
         self._last_com = d.subtree_com[self.torso_id].tolist()
         self._com_vel = (0.0, 0.0, 0.0)
         self.controller.attach_model(self.kin_model)
@@ -352,18 +353,18 @@ class Simulation:
         heading = math.atan2(meas.pelvis_rot[1][0], meas.pelvis_rot[0][0])
         if self._nav_cmd is None or self._ticks % NAV_DECIMATION == 0:
             # the route is re-read at half the control rate (~40 Hz: far quicker than the gait can follow)
-            self._nav_cmd = self.navigator.command(
+            nav = self._nav_cmd = self.navigator.command(
                 meas.t, meas.com[0], meas.com[1], heading, self.controller.speed
             )
+            self._cmd = Command(
+                speed_mps=nav.speed_mps,
+                yaw_rate_rps=nav.yaw_rate_rps,
+                stop=nav.done or nav.speed_mps <= 0.0 and abs(nav.yaw_rate_rps) < 1e-3,
+            )
         self._ticks += 1
-        nav = self._nav_cmd
-        if nav.done and self.reach_time is None:
+        if self._nav_cmd.done and self.reach_time is None:
             self.reach_time = meas.t
-        cmd = Command(
-            speed_mps=nav.speed_mps,
-            yaw_rate_rps=nav.yaw_rate_rps,
-            stop=nav.done or nav.speed_mps <= 0.0 and abs(nav.yaw_rate_rps) < 1e-3,
-        )
+        cmd = self._cmd
         q = self.controller.update(meas, cmd, CONTROL_DECIMATION * self.dt)
         ctrl = self._views[6]
         ctrl[:] = self._act_targets(q)
@@ -390,19 +391,18 @@ class Simulation:
             k -= k1
 
     def _record_frames(self) -> None:
-        d = self.data
+        qpos, qvel = self._views[4], self._views[5]
         while (
             self.frame_index + 1 < len(self.frame_steps)
             and self.frame_steps[self.frame_index + 1] == self.step
         ):
             self.frame_index += 1
-            self.frames_qpos.append(d.qpos.copy())
-            self.frames_qvel.append(d.qvel.copy())
+            self.frames_qpos.append(qpos.copy())
+            self.frames_qvel.append(qvel.copy())
             self.frames_contact.append(self._foot_contacts())
 
     def _check_outcome(self) -> None:
-        d = self.data
-        z = float(d.qpos[2])
+        z = float(self._views[4][2])
         if z < FALL_HEIGHT_FRACTION * self.standing_height or self._check_contacts():
             self.fall_time = self.step * self.dt
             self._finish("fell", f"fell at t = {self.fall_time:.2f} s")

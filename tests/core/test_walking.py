@@ -108,6 +108,20 @@ def _foot_pitch_deg(res, side: str) -> np.ndarray:
     return np.degrees(np.arcsin(np.clip(-fwd_z, -1.0, 1.0)))
 
 
+@pytest.mark.parametrize("height", [1.5, 1.9])
+def test_slow_walk_keeps_both_feet_down_as_people_do(height):
+    """At 0.6 m/s people spend about a quarter of the cycle with both feet down. The trailing toes push off
+    (PUSH_OFF_SLOW) and stay on the ground while the other foot takes the weight: double support at least 12 %
+    of the cycle (5-6 % before, when the trailing leg lifted its foot within ~40 ms of the other's landing), and
+    stance near people's 60 %."""
+    doc = {"version": 1, "walker": {"speed_mps": 0.6, "height_m": height}, "max_time_s": 30.0}
+    s = Simulation(parse_scenario(doc)).run().summary
+    assert s["status"] == "timeout" and not s["fell"], s["message"]
+    g = s["gait"]
+    assert g["double_support_pct"] >= 12.0, g
+    assert 55.0 <= g["stance_pct"] <= 65.0, g
+
+
 def test_pushes_off_at_its_own_pace():
     """Near people's own pace the trailing foot rolls onto its toes and the ankle plantarflexes at toe-off
     (controller.PUSH_VHAT): the ankle curve follows people's (r 0.43 with the foot lifted flat, 0.65-0.68 now at

@@ -102,6 +102,16 @@ HEEL_RISE_MAX = math.radians(27.4)
 # support near people's ~20 % of the cycle and the trailing leg loaded while the new stance leg takes weight).
 DS_LIFT = 0.674
 PUSH_OFF = 0.258  # share of the body weight the trailing toes push with in that double support
+# Walking slowly, steadily and straight (the speed set point and the speed asked for up to PUSH_VHAT[0] sqrt(g x
+# leg length), 1.0 m/s for 1.75 m; fading out over PUSH_VHAT's first ramp and with ff_now), the trailing toes
+# push harder: PUSH_OFF_SLOW x the body weight at PUSH_OFF_TOE, 1.1 N*m/kg (people's push-off peaks at 1.2-1.5).
+# With PUSH_OFF's share the leg lifted the trailing foot off the ground within ~40 ms of the other foot's landing
+# at 0.6 m/s: double support was 5-8 % of the cycle (people: ~25-30 % that slowly); now 16-18 %. Measured with
+# 192 walks of 60 s (1.4-2.1 m x 0.6-1.2 m/s, 8 seeds each): double support median 7.4 -> 10.3 %, knee r 0.950
+# -> 0.954, hip 0.957 -> 0.960, ankle 0.388 -> 0.417, falls 2 -> 1 (the 1.4 m character at 0.8 m/s, as before).
+# 1.5 and 2.0 made that character fall more often (1-2 of 4 seeds); gated by the set point alone (not by the
+# speed asked for and ff_now) it changed the start of every walk, and the navigation suite lost 3 of 378.
+PUSH_OFF_SLOW = 1.25
 PUSH_OFF_TOE = 0.09  # m ahead of the ankle: where that push acts
 ARM_GAIN = 1.2  # shoulder swing per hip swing (counters the legs' twist of the trunk)
 ARM_ROLL = math.radians(5.0)  # the arms a little out from the trunk
@@ -1040,10 +1050,16 @@ class WalkController:
                     tau = self.ankle_kp * (q[j] - m.joint_q[j]) - self.ankle_kv * m.joint_qd[j]
                     self._ankle_torque(q, m, j, max(-TOE_OFF_TAU * self.b.mass, tau))
             self._stance_ankle(q, m, st)
-        if PUSH_OFF > 0.0 and swing_u is not None and swing_u < 0.0:
+        # the trailing toes' push: PUSH_OFF, or in steady straight slow walking (ff_now) PUSH_OFF_SLOW, towards
+        # PUSH_OFF over PUSH_VHAT's first ramp of the faster of the set point and the speed asked for
+        v0, v1 = PUSH_VHAT[0], PUSH_VHAT[1]
+        up = (max(self.speed, self._want_mps) / self.v_unit - v0) / (v1 - v0)
+        slow = self.ff_now * (1.0 - min(1.0, max(0.0, up)))
+        push_off = PUSH_OFF if slow <= 0.0 else mix(PUSH_OFF, PUSH_OFF_SLOW, slow)
+        if push_off > 0.0 and swing_u is not None and swing_u < 0.0:
             # double support, the trailing foot still down: its ankle pushes off (plantarflexion torque)
             ramp = min(1.0, tel.step_time / max(1e-3, DS_LIFT * sp.double_support_s))
-            self._ankle_torque(q, m, f"ankle_{sw}_pitch", -PUSH_OFF * ramp * self.b.mass * G * PUSH_OFF_TOE)
+            self._ankle_torque(q, m, f"ankle_{sw}_pitch", -push_off * ramp * self.b.mass * G * PUSH_OFF_TOE)
         self._last_pelvis = (px, py, pz)
         return q
 

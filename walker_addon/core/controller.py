@@ -336,6 +336,12 @@ class WalkController:
         self.half_width = body.hip_half_width
         # each hip joint centre from the pelvis origin, in the pelvis frame
         self._hip_vec = {"l": (0.0, self.half_width, 0.0), "r": (0.0, -1.0 * self.half_width, 0.0)}
+        # a sole grown by half SOLE_GAP: behind and ahead of the ankle, to each side, and its circumscribed
+        # circle's centre (ahead of the ankle) and radius
+        back = body.heel_behind_ankle + 0.5 * SOLE_GAP
+        front = body.foot_length - body.heel_behind_ankle + 0.5 * SOLE_GAP
+        half = 0.5 * body.foot_width + 0.5 * SOLE_GAP
+        self._sole_box = (back, front, half, 0.5 * (front - back), math.hypot(0.5 * (front + back), half))
         # where the centre of pressure may go in a sole's frame: behind, ahead of the ankle and to each side
         self._cop_box = (
             body.heel_behind_ankle - SOLE_MARGIN,
@@ -471,8 +477,10 @@ class WalkController:
         (the same for every tick of a step: cached on the plan it depends on)."""
         key = (steps, plan, self.stopping, self.tel.stance, self.feet[self.tel.stance])
         c = self._xi_cache
-        if c is not None and all(a is b for a, b in zip(c[0], key, strict=True)):
-            return c[1]
+        if c is not None:
+            k = c[0]
+            if k[0] is key[0] and k[1] is key[1] and k[2] is key[2] and k[3] is key[3] and k[4] is key[4]:
+                return c[1]
         xi = self._xi_end_solve(steps, plan)
         self._xi_cache = (key, xi)
         return xi
@@ -743,8 +751,9 @@ class WalkController:
             zmp = self._clip_to_sole(st, r_nom)
         else:
             e = math.exp(self.omega * rem)
-            shift = tuple(
-                (xi_end[i] - t[i] - rd[i] - (xi_now[i] - r_nom[i] - rd[i]) * e) / (1.0 - e) for i in (0, 1)
+            shift = (
+                (xi_end[0] - t[0] - rd[0] - (xi_now[0] - r_nom[0] - rd[0]) * e) / (1.0 - e),
+                (xi_end[1] - t[1] - rd[1] - (xi_now[1] - r_nom[1] - rd[1]) * e) / (1.0 - e),
             )
             zmp = self._clip_to_sole(st, (r_nom[0] + shift[0], r_nom[1] + shift[1]))
         # what the clipped centre of pressure cannot do, the next footstep does
@@ -753,7 +762,10 @@ class WalkController:
             # predicted capture point at touch-down with the centre of pressure rolling on from ``zmp``
             end = (zmp[0] + (t[0] - r_nom[0]), zmp[1] + (t[1] - r_nom[1]))
             end = self._clip_to_sole(st, end)
-            xi_T = tuple(end[i] + rd[i] + (xi_m[i] - zmp[i] - rd[i]) * e for i in (0, 1))
+            xi_T = (
+                end[0] + rd[0] + (xi_m[0] - zmp[0] - rd[0]) * e,
+                end[1] + rd[1] + (xi_m[1] - zmp[1] - rd[1]) * e,
+            )
             self._last_xi_T = xi_T
             nominal = self.swing_target
             base = self._nominal_next
@@ -811,8 +823,9 @@ class WalkController:
         out = -0.5 * self.b.foot_width - lat  # beyond the sole's outer edge
         # or falling towards the swing side much further than a step's width: the swing foot is needed there soon
         wide = lat - 2.0 * self.half_width - HURRY_WIDE_M
-        k = lambda e: min(1.0, max(0.0, e / HURRY_M))  # noqa: E731
-        return max(HURRY_RATE * k(out), HURRY_WIDE_RATE * k(wide))
+        k_out = min(1.0, max(0.0, out / HURRY_M))
+        k_wide = min(1.0, max(0.0, wide / HURRY_M))
+        return max(HURRY_RATE * k_out, HURRY_WIDE_RATE * k_wide)
 
     def _heel_rise_max(self) -> float:
         """How far the trailing heel rises before toe-off (rad, at 1.2 m/s and faster)."""
@@ -867,12 +880,8 @@ class WalkController:
     def _soles_overlap(self, fx: float, fy: float, rel_yaw: float) -> bool:
         """Whether a sole at (fx, fy), turned by ``rel_yaw``, in a stance sole's frame comes within SOLE_GAP
         of it (separating axes of the two rectangles)."""
-        b = self.b
-        back = b.heel_behind_ankle + 0.5 * SOLE_GAP
-        front = b.foot_length - b.heel_behind_ankle + 0.5 * SOLE_GAP
-        half = 0.5 * b.foot_width + 0.5 * SOLE_GAP
+        back, front, half, cx, r = self._sole_box
         # soles further apart than their circumscribed circles cannot overlap (the usual case: a quick answer)
-        cx, r = 0.5 * (front - back), math.hypot(0.5 * (front + back), half)
         c, s = math.cos(rel_yaw), math.sin(rel_yaw)
         if math.hypot(fx + c * cx - cx, fy + s * cx) > 2.0 * r * (1.0 + 1e-9):
             return False

@@ -6,7 +6,8 @@ Seeds other than 0 start the body drifting a few cm/s and the arms off their pos
 different walk of the same character at the same command. Rare failures only show over many of them: a fall,
 or a stall (the walk slows to stepping in place for a while and the mean speed drops under 0.8 of the command).
 Prints the seeds that fell or stalled, how many walks are within 10 % of the command, the worst, 5th percentile
-and median speed ratio (mean speed after 3 s over the command) and the flight share (no foot down).
+and median speed ratio (mean speed after 3 s over the command), the flight share (no foot down), and the
+median double support and correlations of the joint curves with people's.
 160 walks of 60 s take about 100 s on two cores.
 """
 
@@ -46,6 +47,13 @@ def main() -> None:
         f"speed within 10 %: {within}/{len(rows)}; v/v_cmd worst {ratios[0]:.3f}, 5th percentile {p5:.3f}, "
         f"median {statistics.median(ratios):.3f}; flight median {statistics.median(flight):.1f} %, "
         f"max {max(flight):.1f} %"
+    )
+    med = {
+        k: statistics.median(r[k] for r in rows) for k in ("double_support_pct", "knee_r", "hip_r", "ankle_r")
+    }
+    print(
+        f"medians: double support {med['double_support_pct']:.1f} % of the cycle; curve r knee "
+        f"{med['knee_r']:.3f}, hip {med['hip_r']:.3f}, ankle {med['ankle_r']:.3f}"
     )
 
 

@@ -206,6 +206,7 @@ class Simulation:
         self.frame_steps = np.array(
             [int(round(i / self.fps / self.dt)) for i in range(n_frames)], dtype=np.int64
         )
+        self._frame_steps = self.frame_steps.tolist()  # read every tick: as Python ints
         self.pushes = self._compile_pushes()
 
         self.step = 0
@@ -381,7 +382,7 @@ class Simulation:
             m, d = self.sim_model, self.data
         # never step past a frame boundary within a tick: frames are recorded exactly (above ~83 fps a tick
         # holds several of them)
-        fs, n_frames = self.frame_steps, len(self.frame_steps)
+        fs, n_frames = self._frame_steps, len(self._frame_steps)
         while k > 0:
             nxt = fs[self.frame_index + 1] if self.frame_index + 1 < n_frames else None
             k1 = int(nxt - self.step) if nxt is not None and self.step < nxt < self.step + k else k
@@ -393,8 +394,8 @@ class Simulation:
     def _record_frames(self) -> None:
         qpos, qvel = self._views[4], self._views[5]
         while (
-            self.frame_index + 1 < len(self.frame_steps)
-            and self.frame_steps[self.frame_index + 1] == self.step
+            self.frame_index + 1 < len(self._frame_steps)
+            and self._frame_steps[self.frame_index + 1] == self.step
         ):
             self.frame_index += 1
             self.frames_qpos.append(qpos.copy())

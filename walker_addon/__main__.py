@@ -150,7 +150,14 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             where.append(f"summary: {summary_path}")
         if plot_path:
             where.append(f"map: {plot_path}")
-        print(f"{s['status']}: {s['message']} ({', '.join(where)})", file=sys.stderr)
+        v_max = float(s.get("max_speed_mps") or 0.0)
+        asked = scenario.walker.speed_mps
+        capped = (
+            f"; speed held to {v_max:.2f} m/s, the fastest this character walks (asked for {asked:.2f})"
+            if 0.0 < v_max < asked
+            else ""
+        )
+        print(f"{s['status']}: {s['message']}{capped} ({', '.join(where)})", file=sys.stderr)
     return 0
 
 

@@ -32,6 +32,19 @@ def test_simulate_writes_result_summary_plot_and_prints_summary(tmp_path):
     assert r.returncode == 0, r.stderr
 
 
+def test_simulate_says_when_the_asked_speed_is_faster_than_the_character_walks(tmp_path):
+    """1.6 m/s asked of a 1.4 m character (its fastest set point is ~1.37 m/s): the walk goes at that one and
+    the status line says so; at 1.0 m/s it says nothing of the kind."""
+    for speed, said in ((1.6, True), (1.0, False)):
+        sc = tmp_path / f"s{speed}.json"
+        doc = {"version": 1, "walker": {"height_m": 1.4, "mass_kg": 45, "speed_mps": speed}, "max_time_s": 2}
+        sc.write_text(json.dumps(doc))
+        p = run("simulate", str(sc), "-o", str(tmp_path / f"r{speed}.npz"))
+        assert p.returncode == 0, p.stderr
+        line = p.stderr.strip().splitlines()[-1]
+        assert ("speed held to" in line and "asked for 1.60" in line) == said, line
+
+
 @pytest.mark.parametrize(
     "content, needle",
     [

@@ -109,6 +109,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         [("the scenario", src), ("-o/--output", out), ("--summary", summary_path), ("--plot", plot_path)]
     )
 
+    from .core.metrics import speed_cap_note
     from .core.simulation import Simulation
 
     sim = Simulation(scenario)
@@ -150,13 +151,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             where.append(f"summary: {summary_path}")
         if plot_path:
             where.append(f"map: {plot_path}")
-        v_max = float(s.get("max_speed_mps") or 0.0)
-        asked = scenario.walker.speed_mps
-        capped = (
-            f"; speed held to {v_max:.2f} m/s, the fastest this character walks (asked for {asked:.2f})"
-            if 0.0 < v_max < asked
-            else ""
-        )
+        capped = speed_cap_note(s, scenario.walker.speed_mps)
         print(f"{s['status']}: {s['message']}{capped} ({', '.join(where)})", file=sys.stderr)
     return 0
 

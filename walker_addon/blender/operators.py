@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 from bpy.props import EnumProperty, StringProperty
 
+from ..core.metrics import speed_cap_note
 from ..core.scenario import ScenarioError
 from . import bake, character_objects, export, scene_reader, visuals
 
@@ -207,12 +208,7 @@ class WALKER_OT_generate(bpy.types.Operator):
         status = str(result.summary.get("status", "?"))
         s.last_status = f"Run {s.run_index}: {status} - {result.summary.get('message', '')}"
         level = "WARNING" if status == "fell" else "INFO"
-        v_max = float(result.summary.get("max_speed_mps") or 0.0)
-        capped = (
-            f"; speed held to {v_max:.2f} m/s, the fastest this character walks"
-            if 0.0 < v_max < sim.scenario.walker.speed_mps
-            else ""
-        )
+        capped = speed_cap_note(result.summary, sim.scenario.walker.speed_mps)
         self.report({level}, f"{s.last_status} ({result.n_frames} frames{capped}); Bake to keyframe it")
         return {"FINISHED"}
 

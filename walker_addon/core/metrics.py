@@ -132,6 +132,15 @@ def gait_metrics(
     return out
 
 
+def speed_cap_note(summary: dict[str, Any], asked_mps: float) -> str:
+    """A clause for the outcome's message when the walk was held to the character's fastest set point (the
+    summary's ``max_speed_mps``) because ``asked_mps`` was faster; empty otherwise."""
+    v_max = float(summary.get("max_speed_mps") or 0.0)
+    if not 0.0 < v_max < asked_mps:
+        return ""
+    return f"; speed held to {v_max:.2f} m/s, the fastest this character walks (asked for {asked_mps:.2f})"
+
+
 def summarize(sim, res) -> dict[str, Any]:
     """The summary JSON (CONTRACT.md) of a finished :class:`~walker_addon.core.simulation.Simulation`."""
     import mujoco

@@ -844,6 +844,14 @@ class WalkController:
         down = min(1.0, max(0.0, (v3 - v_fast) / (v3 - v2)))
         return up * down * self.push_now
 
+    def _slow_push_share(self) -> float:
+        """How much of the slow walk's harder trailing push (PUSH_OFF_SLOW) is in use (0-1): in steady straight
+        walking (ff_now), fading out over PUSH_VHAT's first ramp of the faster of the set point and the speed
+        asked for."""
+        v0, v1 = PUSH_VHAT[0], PUSH_VHAT[1]
+        up = (max(self.speed, self._want_mps) / self.v_unit - v0) / (v1 - v0)
+        return self.ff_now * (1.0 - min(1.0, max(0.0, up)))
+
     def _fast_share(self) -> float:
         """How much of the brisk-walking settings (FAST_*) are in use (0-1), from the speed set point."""
         v_hat = self.speed / self.v_unit
@@ -1059,16 +1067,15 @@ class WalkController:
                     tau = self.ankle_kp * (q[j] - m.joint_q[j]) - self.ankle_kv * m.joint_qd[j]
                     self._ankle_torque(q, m, j, max(-TOE_OFF_TAU * self.b.mass, tau))
             self._stance_ankle(q, m, st)
-        # the trailing toes' push: PUSH_OFF, or in steady straight slow walking (ff_now) PUSH_OFF_SLOW, towards
-        # PUSH_OFF over PUSH_VHAT's first ramp of the faster of the set point and the speed asked for
-        v0, v1 = PUSH_VHAT[0], PUSH_VHAT[1]
-        up = (max(self.speed, self._want_mps) / self.v_unit - v0) / (v1 - v0)
-        slow = self.ff_now * (1.0 - min(1.0, max(0.0, up)))
-        push_off = PUSH_OFF if slow <= 0.0 else mix(PUSH_OFF, PUSH_OFF_SLOW, slow)
-        if push_off > 0.0 and swing_u is not None and swing_u < 0.0:
+        if swing_u is not None and swing_u < 0.0:
             # double support, the trailing foot still down: its ankle pushes off (plantarflexion torque)
-            ramp = min(1.0, tel.step_time / max(1e-3, DS_LIFT * sp.double_support_s))
-            self._ankle_torque(q, m, f"ankle_{sw}_pitch", -push_off * ramp * self.b.mass * G * PUSH_OFF_TOE)
+            slow = self._slow_push_share()
+            push_off = PUSH_OFF if slow <= 0.0 else mix(PUSH_OFF, PUSH_OFF_SLOW, slow)
+            if push_off > 0.0:
+                ramp = min(1.0, tel.step_time / max(1e-3, DS_LIFT * sp.double_support_s))
+                self._ankle_torque(
+                    q, m, f"ankle_{sw}_pitch", -push_off * ramp * self.b.mass * G * PUSH_OFF_TOE
+                )
         self._last_pelvis = (px, py, pz)
         return q
 
@@ -1115,8 +1122,7 @@ class WalkController:
         room = z_ankle - SWING_SOLE_GAP
         # with the push-off, the real foot too (it lags the plan)
         meas = th > 0.0 and ps > 0.0
-        ank = m.joint_q[f"ankle_{sw}_pitch"]
-        z_real, p_real = self._swing_foot_ahead(m, sw)
+        z_real, p_real = self._swing_foot_ahead(m, sw)  # every tick: its rates need the last tick's foot
         if meas:
             room = min(room, z_real)
         # the lowest point of the sole (toe edge when toes down, heel edge when toes up) stays above the gap
@@ -1129,6 +1135,7 @@ class WalkController:
         a = a_level - lim
         if meas:
             # the ankle angle that puts the real foot at that limit and under SWING_PITCH_MAX, the shin where it is
+            ank = m.joint_q[f"ankle_{sw}_pitch"]
             if lim != th:
                 a = max(a, ank + p_real - lim)
             a = max(a, ank + p_real - SWING_PITCH_MAX)

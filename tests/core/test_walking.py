@@ -69,6 +69,15 @@ def test_straight_walk_60s(speed, height, seed):
     assert s["gait"]["flight_pct"] < 3.5, s["gait"]
 
 
+@pytest.mark.parametrize("seed", [2, 9])
+def test_small_character_is_not_thrown_up_by_its_landings(seed):
+    """The 1.4 m character at 0.9 m/s: a low landing no longer makes the stance leg throw the body up off the
+    ground (controller.LOAD_GAP). Both seeds fell before (4 of seeds 0-15 did; none of seeds 0-31 now)."""
+    s = _walk(0.9, 1.4, seed=seed).summary
+    assert s["status"] == "timeout" and not s["fell"], s["message"]
+    assert abs(s["mean_speed_mps"] - 0.9) <= 0.05 * 0.9, s["mean_speed_mps"]
+
+
 def test_faster_command_never_walks_slower():
     """A command beyond what the gait walks is walked at the gait's fastest (controller.SPEED_MAX_FR): the 1.5 m
     character asked for 1.6 m/s walks as fast as asked for 1.4 m/s (30 s walks: 1.25 m/s at 1.4; at 1.6 it made 1.10

@@ -221,6 +221,23 @@ FAST_LOAD_S = 0.12
 # caught up with a set point reached at once, the yielding leg made 1.75 m at 1.6 m/s fall in 10 of 40 seeds and at
 # 1.5 m/s in 2 of 40 (none without it, none with this wait; 1.5 m at 1.4 m/s: still none in 320, median 0.903)
 FAST_LOAD_STEADY_S = 2.0
+# Slower than that (fading out as brisk walking fades in) and straight, the jolt of a low landing: for LOAD_GAP_S (s)
+# after each touch-down the stance leg lifts the pelvis at most LOAD_GAP leg lengths above its measured height. A
+# foot that landed with the pelvis low (the body dropped into the step) had its leg servo the pelvis straight back
+# up to the plan's height: the body was thrown up by 5-7 cm within 0.14 s, both feet left the ground, the next step
+# came short (8-12 cm) and the walker fell a few steps later. That is how the 1.4 m character fell at 0.8-0.9 m/s.
+# 60 s walks, 32 seeds each, 1.4 m at 0.7, 0.8, 0.9, 1.0, 1.1, 1.2 m/s: falls 1, 6, 7, 0, 1, 1 -> 1, 2, 0, 3, 2, 1
+# (16 -> 9 of 192); 1.45-1.6 m at 0.8-1.1 m/s, 10 seeds: 1 of 120 -> 0. The cost: the knee stays bent longer after
+# landing, and the small characters' knee curves follow people's less (1.4 m at 0.8-1.1 m/s r 0.83-0.94 -> 0.79-0.90;
+# 1.45-1.6 m median 0.919 -> 0.900). Walks where it never binds are the same bit for bit (1.75 m at 1.3 m/s, 1.9 m
+# at 1.4 m/s, 0.6 m/s). Tried: 0.025 (3 falls in 32 at 0.8-0.9), 0.01 (knee r 0.69), the bound growing by 0.02 over
+# 0.1-0.15 s (10 of 48 fell), the brisk loading response at every speed (no falls in 32, knee r 0.73-0.84, 1.5 m at
+# 1.0 m/s 0.93 -> 0.87-0.89), no push while the centre of mass rises faster than 0.08-0.11 sqrt(g x leg length)
+# (5-7 falls in 32), only with the angular-momentum correction's steady share (9 of 96 fell at 0.8-1.0 m/s, against 5).
+# In brisk walking FAST_LOAD_S does this (bound there too, 1 of 6 walks of 1.4 m at 1.4 m/s stalled); in turns it is
+# off (round the waypoints of the navigation suite's waypoints_1 the walker fell in 7 of 7 seeds with it).
+LOAD_GAP = 0.02
+LOAD_GAP_S = 0.1
 # The fastest speed set point walked (sqrt(g x leg length)): a faster command is walked as this one. Faster set
 # points walked slower, not faster: above ~0.53 the angular-momentum correction fades out (FF_VHAT1) and the plan is
 # capped lower, so 1.5 m asked for 1.6 m/s made 1.11 m/s where asked for 1.4 m/s it makes 1.26 m/s. Measured, 60 s
@@ -1041,6 +1058,10 @@ class WalkController:
             # brisk walking, the loading response (FAST_LOAD_S): the leg's push back up grows from nothing
             stiff = mix(1.0, min_jerk(tel.step_time / FAST_LOAD_S), kf)
             pz = m.pelvis_pos[2] + stiff * (pz - m.pelvis_pos[2])
+        k_gap = (1.0 - self._fast) if abs(self.cmd.yaw_rate_rps) < ADAPT_YAW_MAX else 0.0
+        if k_gap > 0.0 and tel.step_time < LOAD_GAP_S:
+            # slower and straight, a landing's jolt (LOAD_GAP): the leg lifts the pelvis only so far
+            pz = min(pz, m.pelvis_pos[2] + LOAD_GAP * self.L / k_gap)
         px, py = m.pelvis_pos[0], m.pelvis_pos[1]
         q = self._pose(px, py, pz, R_d, poses)
         single = swing_u is not None and 0.0 <= swing_u <= 1.0

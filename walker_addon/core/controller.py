@@ -352,7 +352,7 @@ class WalkController:
         self.omega = math.sqrt(G / (0.55 * body.height))
         self.half_width = body.hip_half_width
         # each hip joint centre from the pelvis origin, in the pelvis frame
-        self._hip_vec = {"l": (0.0, self.half_width, 0.0), "r": (0.0, -1.0 * self.half_width, 0.0)}
+        self._hip_vec = {"l": (0.0, self.half_width, 0.0), "r": (0.0, -self.half_width, 0.0)}
         # a sole grown by half SOLE_GAP: behind and ahead of the ankle, to each side, and its circumscribed
         # circle's centre (ahead of the ankle) and radius
         back = body.heel_behind_ankle + 0.5 * SOLE_GAP
@@ -849,6 +849,15 @@ class WalkController:
         ps = self._push
         return HEEL_RISE_MAX if ps <= 0.0 else mix(HEEL_RISE_MAX, PUSH_HEEL_RISE, ps)
 
+    def _heel_rise_pose(self, side: str, t_to_lift: float, Tds: float, flat):
+        """The pose of a trailing foot ``t_to_lift`` s before it lifts: its heel rising about the toes over the
+        last HEEL_RISE_S (at most the double support ``Tds``) once the walk is faster than 0.2 m/s, else ``flat``."""
+        rise = min(HEEL_RISE_S, Tds)
+        if t_to_lift < rise and self.speed > 0.2:
+            th = self._heel_rise_max() * min(1.0, self.speed / 1.2) * (1.0 - t_to_lift / rise)
+            return self._toe_pivot(self.feet[side], th)
+        return flat
+
     def _push_share(self) -> float:
         """How much of the push-off (PUSH_VHAT, TOE_OFF_*, SWING_PF*) is in use (0-1), from the speed set
         point and the speed asked for, in steady straight walking."""
@@ -1000,11 +1009,7 @@ class WalkController:
         if swing_u is not None:
             if swing_u < 0.0:
                 # the trailing foot, still down: heel rises about the toes
-                t_to_lift = -swing_u * (T - Tds)
-                rise = min(HEEL_RISE_S, Tds)
-                if t_to_lift < rise and self.speed > 0.2:
-                    th = self._heel_rise_max() * min(1.0, self.speed / 1.2) * (1.0 - t_to_lift / rise)
-                    poses[sw] = self._toe_pivot(self.feet[sw], th)
+                poses[sw] = self._heel_rise_pose(sw, -swing_u * (T - Tds), Tds, poses[sw])
                 self.lift[sw] = poses[sw]
             elif swing_u <= 1.0:
                 if sw not in self.lift:
@@ -1014,11 +1019,7 @@ class WalkController:
                 poses[sw] = self._swing_pose(sw, 1.0) if sw in self.lift else poses[sw]
         # trailing heel rise before the step boundary too (the next step's swing foot is this stance foot)
         if tel.phase == "walk" and swing_u is not None and swing_u > 0.0:
-            t_to_lift = (T - tel.step_time) + DS_LIFT * Tds
-            rise = min(HEEL_RISE_S, Tds)
-            if t_to_lift < rise and self.speed > 0.2:
-                th = self._heel_rise_max() * min(1.0, self.speed / 1.2) * (1.0 - t_to_lift / rise)
-                poses[st] = self._toe_pivot(self.feet[st], th)
+            poses[st] = self._heel_rise_pose(st, (T - tel.step_time) + DS_LIFT * Tds, Tds, poses[st])
 
         if tel.phase == "walk":
             return self._walk_targets(m, sp, poses, swing_u)
@@ -1058,10 +1059,9 @@ class WalkController:
             # brisk walking, the loading response (FAST_LOAD_S): the leg's push back up grows from nothing
             stiff = mix(1.0, min_jerk(tel.step_time / FAST_LOAD_S), kf)
             pz = m.pelvis_pos[2] + stiff * (pz - m.pelvis_pos[2])
-        k_gap = (1.0 - self._fast) if abs(self.cmd.yaw_rate_rps) < ADAPT_YAW_MAX else 0.0
-        if k_gap > 0.0 and tel.step_time < LOAD_GAP_S:
+        if tel.step_time < LOAD_GAP_S and self._fast < 1.0 and abs(self.cmd.yaw_rate_rps) < ADAPT_YAW_MAX:
             # slower and straight, a landing's jolt (LOAD_GAP): the leg lifts the pelvis only so far
-            pz = min(pz, m.pelvis_pos[2] + LOAD_GAP * self.L / k_gap)
+            pz = min(pz, m.pelvis_pos[2] + LOAD_GAP * self.L / (1.0 - self._fast))
         px, py = m.pelvis_pos[0], m.pelvis_pos[1]
         q = self._pose(px, py, pz, R_d, poses)
         single = swing_u is not None and 0.0 <= swing_u <= 1.0

@@ -6,7 +6,8 @@ Prints, from one run on this machine: the real-time factor of ``simulate`` on a 
 of the full loop (planner, gait, IK, balance, recording) to a bare ``mj_step`` loop of the same model and
 number of steps (medians of the repeats, interleaved so machine noise hits both alike); and the gait figures
 (stance %, double support %, cadence, step length, peak swing knee flexion, foot slide per stance, and the
-correlation of the hip, knee and ankle curves with the normative ones).
+correlation of the hip, knee and ankle curves with the normative ones), and how hard the feet land (the
+recorded walk replayed: peak vertical ground force, the ankle's downward speed at contact).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import statistics
 import time
 
 import mujoco
+import numpy as np
 
 from walker_addon.core.scenario import parse_scenario
 from walker_addon.core.simulation import Simulation
@@ -30,6 +32,44 @@ def bare_loop(sim_model: mujoco.MjModel, qpos0, n_steps: int, ctrl) -> float:
         d.ctrl[:] = ctrl[k]
         mujoco.mj_step(sim_model, d)
     return time.perf_counter() - t0
+
+
+def landing_figures(sim_model: mujoco.MjModel, qpos0, ctrl, weight_n: float, after_s: float = 3.0) -> dict:
+    """Replays the recorded controls (bit for bit the walk) and measures each foot's landings after
+    ``after_s``: the peak vertical ground force over the first 0.1 s of contact (body weights; people's first
+    peak is about 1.1-1.2 at this speed) and the ankle's downward speed over the 10 ms before contact (m/s)."""
+    d = mujoco.MjData(sim_model)
+    d.qpos[:] = qpos0
+    dt = sim_model.opt.timestep
+    soles = [mujoco.mj_name2id(sim_model, mujoco.mjtObj.mjOBJ_GEOM, f"sole_{s}") for s in "lr"]
+    feet = [mujoco.mj_name2id(sim_model, mujoco.mjtObj.mjOBJ_BODY, f"foot_{s}") for s in "lr"]
+    n_back, n_peak, n_gap = round(0.01 / dt), round(0.1 / dt), round(0.05 / dt)
+    f6 = np.zeros(6)
+    fz = np.zeros((len(ctrl), 2))
+    z = np.zeros((len(ctrl), 2))
+    for k in range(len(ctrl)):
+        d.ctrl[:] = ctrl[k]
+        mujoco.mj_step(sim_model, d)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            for j, g in enumerate(soles):
+                if g in (c.geom1, c.geom2):
+                    mujoco.mj_contactForce(sim_model, d, i, f6)
+                    fz[k, j] += abs(f6[0])
+        z[k] = d.xpos[feet, 2]
+    on = fz > 0.02 * weight_n
+    peaks, speeds = [], []
+    first = round(after_s / dt)
+    for j in range(2):
+        for k in range(max(first, n_gap), len(ctrl) - n_peak):
+            if on[k, j] and not on[k - n_gap : k, j].any():
+                peaks.append(fz[k : k + n_peak, j].max() / weight_n)
+                speeds.append((z[k - n_back - 1, j] - z[k - 1, j]) / (n_back * dt))
+    return {
+        "peak_vertical_grf_bw": statistics.median(peaks) if peaks else None,
+        "touchdown_ankle_down_speed_mps": statistics.median(speeds) if speeds else None,
+        "landings": len(peaks),
+    }
 
 
 def main() -> None:
@@ -79,6 +119,12 @@ def main() -> None:
         v = g.get(k)
         print(f"  {k:30s} {v:.3f}" if isinstance(v, float) else f"  {k:30s} {v}")
     print(f"  mean speed                     {s.get('mean_speed_mps')}")
+    land = landing_figures(sim.model, res.qpos0, res.ctrl, sim.body.mass * 9.81)
+    print(f"landings (replayed, {land['landings']} after the first 3 s; medians):")
+    print(
+        f"  peak vertical ground force     {land['peak_vertical_grf_bw']:.2f} body weights (people ~1.1-1.2)"
+    )
+    print(f"  ankle's downward speed at touch  {land['touchdown_ankle_down_speed_mps']:.2f} m/s")
     print(
         json.dumps(
             {
@@ -88,6 +134,7 @@ def main() -> None:
                 "loop_ratio": l_med / b_med,
                 "ratio": f_med / b_med,
                 "gait": g,
+                "landings": land,
             }
         )
     )

@@ -129,12 +129,17 @@ SWING_SOLE_GAP = 0.025  # m
 # the body up, and 2-6 of 16 walks at 1.4 m/s fell), the ankle's torque held to TOE_OFF_TAU N*m per kg of body
 # mass over the first TOE_OFF_TAU_U of the swing (unbounded: 3 of 40 walks at 1.3 m/s fell); the swing ankle then
 # plantarflexes by up to SWING_PF more over the first SWING_PF_U of the swing (half a sine), the toes kept clear
-# of the floor and the foot's pitch under SWING_PITCH_MAX (people's foot leaves the floor pitched 60-70 deg; at
-# 85-88 deg unbounded) both as planned and as measured, the measured foot moved on by SWING_LOOK_S at its present
-# rates (bounded by the plan alone, the toes caught the floor: 6 of 8 walks of 1.5 m at 1.3 m/s fell). 60 s walks,
-# 1.75 m at 1.3 m/s: ankle r 0.43 -> 0.65-0.69, knee r 0.93 -> 0.96-0.97, no falls in 40 seeds. Not in slow
-# walking (people push off little) nor brisk walking (full push-off up to 0.47 made 1.5 m at 1.3 m/s fall in 7 of
-# 8 walks).
+# of the floor and the foot's pitch under SWING_PITCH_MAX both as planned and as measured, the measured foot moved
+# on by SWING_LOOK_S at its present rates (bounded by the plan alone, the toes caught the floor: 6 of 8 walks of
+# 1.5 m at 1.3 m/s fell). 60 s walks, 1.75 m at 1.3 m/s: ankle r 0.43 -> 0.65-0.69, knee r 0.93 -> 0.96-0.97, no
+# falls in 40 seeds. Not in slow walking (people push off little) nor brisk walking (full push-off up to 0.47 made
+# 1.5 m at 1.3 m/s fall in 7 of 8 walks). The pitch bound is people's: their rear foot reaches ~72 deg toes down
+# at 62-64 % of the cycle (the shank ~52 deg behind the vertical, knee less hip flexion, plus ~20 deg of
+# plantarflexion); with 80 deg ours peaks at 72 deg in the cycle's mean (75 at most). Measured against 70 deg (its
+# mean peak 64 deg), 60 s walks, 8 seeds: ankle r 1.75 m at 1.3 m/s 0.667 -> 0.732, 1.9 m 0.659 -> 0.728, 1.6 m
+# at 1.2 m/s 0.650 -> 0.709; speed, knee and hip r as before; falls of 1.4 m at 1.15-1.2 m/s 29 -> 34 of 360
+# (seeds 0-215 / 0-143: within chance); 1.5-2.1 m at 0.9-1.4 m/s, 12 seeds each: no falls in 360 walks either way.
+# Unbounded the foot hung nearly vertical (85-88 deg); 85 / 90 deg: r 0.746 / 0.773 (foot 75 / 78 deg).
 PUSH_VHAT = (0.33, 0.42, 0.44, 0.47)
 PUSH_HEEL_RISE = math.radians(35.0)
 TOE_OFF_U = 0.06
@@ -144,7 +149,7 @@ TOE_OFF_TAU = 1.2
 TOE_OFF_TAU_U = 0.07
 SWING_PF = math.radians(50.0)
 SWING_PF_U = 0.3
-SWING_PITCH_MAX = math.radians(70.0)
+SWING_PITCH_MAX = math.radians(80.0)
 SWING_LOOK_S = 0.03
 # ... and in steady straight walking (as FF_STEADY_S says), fading in at PUSH_RATE per second and out at PUSH_DROP
 # (in turns and round obstacles the navigation suite's walks touched obstacles and fell more often with it: 367/378

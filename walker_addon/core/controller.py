@@ -1073,13 +1073,7 @@ class WalkController:
         if single:
             # swing leg against the measured pelvis: the foot goes where it was planned in the world
             R = m.pelvis_rot
-            rt = transpose(R)
-            x, y, z, yaw, pitch = poses[sw]
-            hip = matvec(R, self._hip_vec[sw])
-            p = m.pelvis_pos
-            a_rel = matvec(rt, (x - p[0] - hip[0], y - p[1] - hip[1], z - p[2] - hip[2]))
-            foot_rot = matmul(rt, rot_zy(yaw, pitch))
-            a = leg_ik_angles(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, sw)
+            a = self._leg_angles(sw, poses[sw], m.pelvis_pos, R, transpose(R))
             q.update(zip(_LEG_JOINTS[sw], a, strict=True))
             if swing_u is not None:
                 ps = self._push
@@ -1087,7 +1081,7 @@ class WalkController:
                 # the swing ankle's own clock starts once the foot has rolled off its toes
                 us = max(0.0, (swing_u - tu) / (1.0 - tu)) if tu > 0.0 else swing_u
                 j = f"ankle_{sw}_pitch"
-                q[j] = self._swing_ankle(a[4], us, z, m, sw)
+                q[j] = self._swing_ankle(a[4], us, poses[sw][2], m, sw)
                 if ps > 0.0 and swing_u < TOE_OFF_TAU_U:
                     # pushing off the toe edge: the plantarflexion torque stays within a person's
                     tau = self.ankle_kp * (q[j] - m.joint_q[j]) - self.ankle_kv * m.joint_qd[j]
@@ -1182,18 +1176,23 @@ class WalkController:
             p = p + max(0.0, shank_rate) * SWING_LOOK_S
         return z, p
 
+    def _leg_angles(self, side: str, pose, p, R: Mat3, rt: Mat3) -> tuple[float, ...]:
+        """The leg's six joint angles (leg IK order) that put its ankle at ``pose`` (x, y, z, yaw, pitch in
+        the world) from a pelvis at ``p`` turned by ``R`` (``rt`` its transpose)."""
+        x, y, z, yaw, pitch = pose
+        hip = matvec(R, self._hip_vec[side])
+        a_rel = matvec(rt, (x - p[0] - hip[0], y - p[1] - hip[1], z - p[2] - hip[2]))
+        foot_rot = matmul(rt, rot_zy(yaw, pitch))
+        return leg_ik_angles(a_rel, foot_rot, self.b.thigh.length, self.b.shank.length, side)
+
     def _pose(self, px: float, py: float, pz: float, R: Mat3, poses) -> dict[str, float]:
         """Joint angles: legs by the analytic IK of the feet relative to the pelvis; arms by forward kinematics,
         opposite to the legs."""
         q: dict[str, float] = {}
         rt = transpose(R)
-        thigh, shank = self.b.thigh.length, self.b.shank.length
+        p = (px, py, pz)
         for s in "lr":
-            x, y, z, yaw, pitch = poses[s]
-            hip = matvec(R, self._hip_vec[s])
-            a_rel = matvec(rt, (x - px - hip[0], y - py - hip[1], z - pz - hip[2]))
-            foot_rot = matmul(rt, rot_zy(yaw, pitch))
-            q.update(zip(_LEG_JOINTS[s], leg_ik_angles(a_rel, foot_rot, thigh, shank, s), strict=True))
+            q.update(zip(_LEG_JOINTS[s], self._leg_angles(s, poses[s], p, R, rt), strict=True))
         amp = self.arm_scale
         hl, hr = q["hip_l_pitch"], q["hip_r_pitch"]
         for (sp, sr, sy, el), swing in zip(_ARM_JOINTS, (0.5 * (hr - hl), 0.5 * (hl - hr)), strict=True):

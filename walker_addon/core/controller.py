@@ -1075,22 +1075,20 @@ class WalkController:
             R = m.pelvis_rot
             a = self._leg_angles(sw, poses[sw], m.pelvis_pos, R, transpose(R))
             q.update(zip(_LEG_JOINTS[sw], a, strict=True))
-            if swing_u is not None:
-                ps = self._push
-                tu = TOE_OFF_U * ps
-                # the swing ankle's own clock starts once the foot has rolled off its toes
-                us = max(0.0, (swing_u - tu) / (1.0 - tu)) if tu > 0.0 else swing_u
-                j = f"ankle_{sw}_pitch"
-                q[j] = self._swing_ankle(a[4], us, poses[sw][2], m, sw)
-                if ps > 0.0 and swing_u < TOE_OFF_TAU_U:
-                    # pushing off the toe edge: the plantarflexion torque stays within a person's
-                    tau = self.ankle_kp * (q[j] - m.joint_q[j]) - self.ankle_kv * m.joint_qd[j]
-                    self._ankle_torque(q, m, j, max(-TOE_OFF_TAU * self.b.mass, tau))
+            ps = self._push
+            tu = TOE_OFF_U * ps
+            # the swing ankle's own clock starts once the foot has rolled off its toes
+            us = max(0.0, (swing_u - tu) / (1.0 - tu)) if tu > 0.0 else swing_u
+            j = f"ankle_{sw}_pitch"
+            q[j] = self._swing_ankle(a[4], us, poses[sw][2], m, sw)
+            if ps > 0.0 and swing_u < TOE_OFF_TAU_U:
+                # pushing off the toe edge: the plantarflexion torque stays within a person's
+                tau = self.ankle_kp * (q[j] - m.joint_q[j]) - self.ankle_kv * m.joint_qd[j]
+                self._ankle_torque(q, m, j, max(-TOE_OFF_TAU * self.b.mass, tau))
             self._stance_ankle(q, m, st)
         if swing_u is not None and swing_u < 0.0:
             # double support, the trailing foot still down: its ankle pushes off (plantarflexion torque)
-            slow = self._slow_push_share()
-            push_off = PUSH_OFF if slow <= 0.0 else mix(PUSH_OFF, PUSH_OFF_SLOW, slow)
+            push_off = mix(PUSH_OFF, PUSH_OFF_SLOW, self._slow_push_share())
             if push_off > 0.0:
                 ramp = min(1.0, tel.step_time / max(1e-3, DS_LIFT * sp.double_support_s))
                 self._ankle_torque(

@@ -740,13 +740,14 @@ class WalkController:
         yaw = fr.yaw + 0.5 * wrap(fl.yaw - fr.yaw)
         c, s = math.cos(yaw), math.sin(yaw)
         ox, oy = 0.5 * (fl.x + fr.x), 0.5 * (fl.y + fr.y)
+        back, front, half = self._cop_box
         lo_x, hi_x, lo_y, hi_y = math.inf, -math.inf, math.inf, -math.inf
         for f in (fl, fr):
             fx, fy = c * (f.x - ox) + s * (f.y - oy), -s * (f.x - ox) + c * (f.y - oy)
-            lo_x = min(lo_x, fx - self.b.heel_behind_ankle + SOLE_MARGIN)
-            hi_x = max(hi_x, fx + self.b.foot_length - self.b.heel_behind_ankle - SOLE_MARGIN - 0.03)
-            lo_y = min(lo_y, fy - 0.5 * self.b.foot_width + SOLE_MARGIN)
-            hi_y = max(hi_y, fy + 0.5 * self.b.foot_width - SOLE_MARGIN)
+            lo_x = min(lo_x, fx - back)
+            hi_x = max(hi_x, fx + front)
+            lo_y = min(lo_y, fy - half)
+            hi_y = max(hi_y, fy + half)
         px, py = c * (p[0] - ox) + s * (p[1] - oy), -s * (p[0] - ox) + c * (p[1] - oy)
         px, py = max(lo_x, min(hi_x, px)), max(lo_y, min(hi_y, py))
         return ox + c * px - s * py, oy + s * px + c * py

@@ -132,16 +132,16 @@ def test_slow_walk_keeps_both_feet_down_as_people_do(height):
 
 
 def test_pushes_off_at_its_own_pace():
-    """Near people's own pace the trailing foot rolls onto its toes and the ankle plantarflexes at toe-off
+    """Near people's own pace the trailing foot rolls off its toes and the ankle plantarflexes at toe-off
     (controller.PUSH_VHAT): the ankle curve follows people's (r 0.43 with the foot lifted flat, 0.68 with the
-    swinging foot's pitch bounded at 70 deg, 0.75 now at 1.75 m and 1.3 m/s), the ankle plantarflexes to about
-    -13 deg just after toe-off (people: -20; it never went below +2, then -6 with the 70 deg bound), and the
-    swinging foot is never pitched much beyond a person's (people's rear foot reaches ~72 deg toes down; here
-    ~75 deg at most, as measured; without any bound it hung nearly vertical, 85-88 deg)."""
+    swinging foot's pitch bounded at 70 deg, 0.75 with the toe roll planned over 6 % of the swing, 0.84 now that the
+    swing starts from the rolled foot and the ankle servo gets there at once: SWING_ANKLE_TV), the ankle
+    plantarflexes to about -14 deg just after toe-off (people: -20), and the swinging foot is never pitched much
+    beyond a person's (people's rear foot reaches ~72 deg toes down; here ~75 deg at most, SWING_PITCH_MAX)."""
     res = _walk(1.3, seconds=30.0)
     g = res.summary["gait"]
     assert res.summary["status"] == "timeout", res.summary["message"]
-    assert g["ankle_r"] >= 0.72 and g["knee_r"] >= 0.9 and g["hip_r"] >= 0.9, g
+    assert g["ankle_r"] >= 0.8 and g["knee_r"] >= 0.9 and g["hip_r"] >= 0.9, g
     ankle = res.summary["gait_curves_deg"]["ankle_curve_deg"]  # 0, 2, ..., 100 % of the cycle
     assert min(ankle[28:41]) <= -10.0, ankle  # 56-80 %: toe-off and early swing (people: -20 deg)
     keep = res.frame_time >= 3.0

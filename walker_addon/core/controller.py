@@ -124,33 +124,41 @@ SWING_SOLE_GAP = 0.025  # m
 # fully from [1] to [2] (1.75 m: 1.0-1.42 m/s, fully 1.27-1.33; people's own pace is about 0.42). People roll onto
 # their forefoot and plantarflex to -20 deg just after toe-off; the box foot (no toe joint) lifted flat and its
 # ankle never went below +2 deg (ankle curve r 0.43). Now the trailing heel rises higher before toe-off
-# (PUSH_HEEL_RISE instead of HEEL_RISE_MAX); the foot rolls on its toe edge over the first TOE_OFF_U of the swing
-# up to TOE_OFF_PITCH, the edge lifting TOE_OFF_LIFT meanwhile (pinned to the floor, the leg drove it down, threw
-# the body up, and 2-6 of 16 walks at 1.4 m/s fell), the ankle's torque held to TOE_OFF_TAU N*m per kg of body
-# mass over the first TOE_OFF_TAU_U of the swing (unbounded: 3 of 40 walks at 1.3 m/s fell); the swing ankle then
-# plantarflexes by up to SWING_PF more over the first SWING_PF_U of the swing (half a sine), the toes kept clear
-# of the floor and the foot's pitch under SWING_PITCH_MAX both as planned and as measured, the measured foot moved
-# on by SWING_LOOK_S at its present rates (bounded by the plan alone, the toes caught the floor: 6 of 8 walks of
-# 1.5 m at 1.3 m/s fell). 60 s walks, 1.75 m at 1.3 m/s: ankle r 0.43 -> 0.65-0.69, knee r 0.93 -> 0.96-0.97, no
-# falls in 40 seeds. Not in slow walking (people push off little) nor brisk walking (full push-off up to 0.47 made
-# 1.5 m at 1.3 m/s fall in 7 of 8 walks). The pitch bound is people's: their rear foot reaches ~72 deg toes down
-# at 62-64 % of the cycle (the shank ~52 deg behind the vertical, knee less hip flexion, plus ~20 deg of
-# plantarflexion); with 80 deg ours peaks at 72 deg in the cycle's mean (75 at most). Measured against 70 deg (its
-# mean peak 64 deg), 60 s walks, 8 seeds: ankle r 1.75 m at 1.3 m/s 0.667 -> 0.732, 1.9 m 0.659 -> 0.728, 1.6 m
-# at 1.2 m/s 0.650 -> 0.709; speed, knee and hip r as before; falls of 1.4 m at 1.15-1.2 m/s 29 -> 34 of 360
-# (seeds 0-215 / 0-143: within chance); 1.5-2.1 m at 0.9-1.4 m/s, 12 seeds each: no falls in 360 walks either way.
-# Unbounded the foot hung nearly vertical (85-88 deg); 85 / 90 deg: r 0.746 / 0.773 (foot 75 / 78 deg).
+# (PUSH_HEEL_RISE instead of HEEL_RISE_MAX), and the swing starts from the foot rolled on its toe edge to
+# TOE_OFF_PITCH and lifted TOE_OFF_LIFT (both mixed in with the push-off's share); once the foot is off the floor,
+# over the first SWING_ANKLE_FAST_U of the swing, the swing ankle's servo is damped with SWING_ANKLE_TV instead of
+# its 0.04 s, so that the ankle plantarflexes as the foot leaves the floor, not 30-60 ms after; the swing ankle
+# then plantarflexes by up to SWING_PF more over the first SWING_PF_U of the swing (half a sine), the toes kept
+# clear of the floor and the foot's pitch under SWING_PITCH_MAX both as planned and as measured, the measured foot
+# moved on by SWING_LOOK_S at its present rates (bounded by the plan alone, the toes caught the floor: 6 of 8 walks
+# of 1.5 m at 1.3 m/s fell). Not in slow walking (people push off little) nor brisk walking (full push-off up to
+# 0.47 made 1.5 m at 1.3 m/s fall in 7 of 8 walks). The pitch bound is people's: their rear foot reaches ~72 deg
+# toes down at 62-64 % of the cycle (the shank ~52 deg behind the vertical, knee less hip flexion, plus ~20 deg of
+# plantarflexion). Before (to 42f3e63) the plan rolled the foot over the first 6 % of the swing, lifting it 0.01 m,
+# with the ankle's torque held to 1.2 N*m/kg: the ankle stayed at +24 deg until 30 ms after lift-off and reached
+# -13 deg only at 68 % of the cycle (people: -14 at 60 %); a 4 % later curve costs r 0.1. Measured against that
+# (60 s walks; medians; docs/method.md has the tables):
+# - 1.75 m at 1.3 m/s, seeds 0-9: ankle r 0.71-0.76 -> 0.81-0.84 (every seed), hip 0.96 -> 0.93, knee 0.97 -> 0.96;
+# - 1.4-2.1 m at 1.1-1.4 m/s, 4 seeds each (96 walks): ankle r 0.704 -> 0.768, falls 1 -> 1;
+# - the 1.4 m character at 1.0-1.25 m/s (seeds 0-23 and 100-139): falls 22 -> 23 of 384; 1.5 m at 1.15-1.3:
+#   0 -> 2 of 192; sideways pushes (benchmarks.push_grid at 1.0 / 1.2 / 1.3 m/s, 9 / 12 / 15 s): 138 -> 137 of 216.
+# Damped less while the toe still touches the floor (the roll pushed harder), the 1.4 m character at 1.2 m/s fell
+# in 10 of 40 walks (3 before); lifted 0.01 m, in 4 of 40 and at 1.1 m/s in 7; lifted 0.03 m, 2 and 2 (2 and 3
+# before). Without SLAP_* 18 of 40 fell; with the pitch bound at 80 deg (as before), 22 of 40.
 PUSH_VHAT = (0.33, 0.42, 0.44, 0.47)
 PUSH_HEEL_RISE = math.radians(35.0)
-TOE_OFF_U = 0.06
 TOE_OFF_PITCH = math.radians(65.0)
-TOE_OFF_LIFT = 0.01
-TOE_OFF_TAU = 1.2
-TOE_OFF_TAU_U = 0.07
+TOE_OFF_LIFT = 0.03
+SWING_ANKLE_TV = 0.02  # s: the swing ankle servo's damping time constant over the first SWING_ANKLE_FAST_U
+SWING_ANKLE_FAST_U = 0.3
 SWING_PF = math.radians(50.0)
 SWING_PF_U = 0.3
-SWING_PITCH_MAX = math.radians(80.0)
+SWING_PITCH_MAX = math.radians(75.0)
 SWING_LOOK_S = 0.03
+# with the push-off, for SLAP_S after touch-down while the new stance foot is still toes up, its ankle pushes the
+# toes down with at most SLAP_TAU N*m/kg (the level-sole servo slapped the forefoot flat: 5-6 body weights for 2 ms)
+SLAP_S = 0.08
+SLAP_TAU = 0.15
 # ... and in steady straight walking (as FF_STEADY_S says), fading in at PUSH_RATE per second and out at PUSH_DROP
 # (in turns and round obstacles the navigation suite's walks touched obstacles and fell more often with it: 367/378
 # reached cleanly against 375; walking straight without the wait, 354/378; with both, 375 as before), and not
@@ -1077,16 +1085,20 @@ class WalkController:
             a = self._leg_angles(sw, poses[sw], m.pelvis_pos, R, transpose(R))
             q.update(zip(_LEG_JOINTS[sw], a, strict=True))
             ps = self._push
-            tu = TOE_OFF_U * ps
-            # the swing ankle's own clock starts once the foot has rolled off its toes
-            us = max(0.0, (swing_u - tu) / (1.0 - tu)) if tu > 0.0 else swing_u
             j = f"ankle_{sw}_pitch"
-            q[j] = self._swing_ankle(a[4], us, poses[sw][2], m, sw)
-            if ps > 0.0 and swing_u < TOE_OFF_TAU_U:
-                # pushing off the toe edge: the plantarflexion torque stays within a person's
-                tau = self.ankle_kp * (q[j] - m.joint_q[j]) - self.ankle_kv * m.joint_qd[j]
-                self._ankle_torque(q, m, j, max(-TOE_OFF_TAU * self.b.mass, tau))
+            q[j] = self._swing_ankle(a[4], swing_u, poses[sw][2], m, sw)
+            if ps > 0.0 and swing_u < SWING_ANKLE_FAST_U and not m.contact[sw]:
+                # pushing off, the foot off the floor: the ankle's servo damped less, so that it plantarflexes
+                # at once (not while the toe still pushes on the floor: that threw small characters)
+                tv = mix(self.ankle_kv / self.ankle_kp, SWING_ANKLE_TV, ps)
+                self._ankle_torque(q, m, j, self.ankle_kp * (q[j] - m.joint_q[j] - tv * m.joint_qd[j]))
             self._stance_ankle(q, m, st)
+        if swing_u is not None and swing_u < 0.0 and self._push > 0.0:
+            j = f"ankle_{st}_pitch"
+            if tel.step_time < SLAP_S and m.foot_pitch[st] < 0.0:
+                # the new stance foot lands toes up: its forefoot comes down under the heel's load, not the servo's
+                serv = self.ankle_kp * (q[j] - m.joint_q[j]) - self.ankle_kv * m.joint_qd[j]
+                self._ankle_torque(q, m, j, max(serv, -SLAP_TAU * self.b.mass))
         if swing_u is not None and swing_u < 0.0:
             # double support, the trailing foot still down: its ankle pushes off (plantarflexion torque)
             push_off = mix(PUSH_OFF, PUSH_OFF_SLOW, self._slow_push_share())
@@ -1246,17 +1258,12 @@ class WalkController:
 
     def _swing_pose(self, sw: str, u: float) -> tuple[float, float, float, float, float]:
         lx, ly, lz, lyaw, lpitch = self.lift[sw]
-        tu = TOE_OFF_U * self._push
-        if tu > 0.0:
-            # push-off: the foot first rolls on its toe edge (lifting it a little), then swings from there
+        if self._push > 0.0:
+            # push-off: the swing starts from the foot rolled on its toe edge (lifted a little); the ankle gets
+            # there as fast as its servo goes (SWING_ANKLE_TV)
             th_to = max(lpitch, TOE_OFF_PITCH * min(1.0, self.speed / 1.2))
-            if u < tu:
-                k = min_jerk(u / tu)
-                x, y, z, yaw, pitch = self._toe_pivot(self.feet[sw], lpitch + (th_to - lpitch) * k)
-                return (x, y, z + TOE_OFF_LIFT * k, yaw, pitch)
-            lx, ly, lz, lyaw, lpitch = self._toe_pivot(self.feet[sw], th_to)
-            lz += TOE_OFF_LIFT
-            u = (u - tu) / (1.0 - tu)
+            lx, ly, lz, lyaw, lpitch = self._toe_pivot(self.feet[sw], mix(lpitch, th_to, self._push))
+            lz += TOE_OFF_LIFT * self._push
         tgt = self.swing_target or self.feet[sw]
         keys = swing_keys((lx, ly), (tgt.x, tgt.y), lz, self.b.ankle_height, self.clearance)
         # forwards by 85 % of the swing, then straight down: the foot never scuffs the floor moving

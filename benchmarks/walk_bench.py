@@ -1,13 +1,14 @@
 """Walking benchmark: speed of the simulation loop against bare physics, and the gait figures.
 
-    uv run python -m benchmarks.walk_bench [--seconds 60] [--speed 1.3] [--repeats 3]
+    uv run python -m benchmarks.walk_bench [--seconds 60] [--speed 1.3] [--repeats 3] [--seeds 5]
 
 Prints, from one run on this machine: the real-time factor of ``simulate`` on a straight walk; the cost ratio
 of the full loop (planner, gait, IK, balance, recording) to a bare ``mj_step`` loop of the same model and
 number of steps (medians of the repeats, interleaved so machine noise hits both alike); and the gait figures
 (stance %, double support %, cadence, step length, peak swing knee flexion, foot slide per stance, and the
 correlation of the hip, knee and ankle curves with the normative ones), and how hard the feet land (the
-recorded walk replayed: peak vertical ground force, the ankle's downward speed at contact).
+recorded walk replayed: peak vertical ground force, the ankle's downward speed at contact). The timed walk is
+seed 0's; seeds 1 .. --seeds - 1 are walked once each after it for their curve correlations and landings.
 """
 
 from __future__ import annotations
@@ -77,6 +78,12 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=60.0)
     ap.add_argument("--speed", type=float, default=1.3)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument(
+        "--seeds",
+        type=int,
+        default=5,
+        help="also walk seeds 1 .. N-1 once each for the gait and landing figures",
+    )
     args = ap.parse_args()
     scen = parse_scenario(
         {"version": 1, "walker": {"speed_mps": args.speed}, "max_time_s": args.seconds, "fps": 30}
@@ -125,6 +132,36 @@ def main() -> None:
         f"  peak vertical ground force     {land['peak_vertical_grf_bw']:.2f} body weights (people ~1.1-1.2)"
     )
     print(f"  ankle's downward speed at touch  {land['touchdown_ankle_down_speed_mps']:.2f} m/s")
+    # the same walk from other seeds (the arms a little off, the body drifting at the start): one seed's
+    # landings can settle into a harder pattern than the others'
+    per_seed = []
+    for seed in range(1, args.seeds):
+        sc = parse_scenario(
+            {
+                "version": 1,
+                "walker": {"speed_mps": args.speed},
+                "max_time_s": args.seconds,
+                "fps": 30,
+                "seed": seed,
+            }
+        )
+        sim_s = Simulation(sc)
+        res_s = sim_s.run()
+        ls = landing_figures(sim_s.model, res_s.qpos0, res_s.ctrl, sim_s.body.mass * 9.81)
+        gs = res_s.summary.get("gait", {})
+        per_seed.append(
+            {"seed": seed, "status": res_s.summary["status"], "ankle_r": gs.get("ankle_r"), "hip_r": gs.get("hip_r"),
+             "knee_r": gs.get("knee_r"), "peak_vertical_grf_bw": ls["peak_vertical_grf_bw"]}
+        )  # fmt: skip
+    if per_seed:
+        print(
+            f"seeds 1-{args.seeds - 1} (one walk each): status, hip / knee / ankle r, landing median (body weights)"
+        )
+        for p in per_seed:
+            print(
+                f"  seed {p['seed']}: {p['status']}, {p['hip_r']:.3f} / {p['knee_r']:.3f} / {p['ankle_r']:.3f},"
+                f" {p['peak_vertical_grf_bw']:.2f}"
+            )
     print(
         json.dumps(
             {
@@ -135,6 +172,7 @@ def main() -> None:
                 "ratio": f_med / b_med,
                 "gait": g,
                 "landings": land,
+                "other_seeds": per_seed,
             }
         )
     )

@@ -134,7 +134,7 @@ def test_slow_walk_keeps_both_feet_down_as_people_do(height):
 def test_pushes_off_at_its_own_pace():
     """Near people's own pace the trailing foot rolls off its toes and the ankle plantarflexes at toe-off
     (controller.PUSH_VHAT): the ankle curve follows people's (r 0.43 with the foot lifted flat, 0.68 with the
-    swinging foot's pitch bounded at 70 deg, 0.75 with the toe roll planned over 6 % of the swing, 0.84 now that the
+    swinging foot's pitch bounded at 70 deg, 0.75 with the toe roll planned over 6 % of the swing, 0.83 now that the
     swing starts from the rolled foot and the ankle servo gets there at once: SWING_ANKLE_TV), the ankle
     plantarflexes to about -14 deg just after toe-off (people: -20), and the swinging foot is never pitched much
     beyond a person's (people's rear foot reaches ~72 deg toes down; here ~75 deg at most, SWING_PITCH_MAX)."""

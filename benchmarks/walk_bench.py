@@ -35,15 +35,15 @@ def bare_loop(sim_model: mujoco.MjModel, qpos0, n_steps: int, ctrl) -> float:
     return time.perf_counter() - t0
 
 
-def landing_figures(
-    sim_model: mujoco.MjModel, qpos0, qvel0, ctrl, weight_n: float, after_s: float = 3.0
-) -> dict:
-    """Replays the recorded controls (bit for bit the walk) and measures each foot's landings after
-    ``after_s``: the peak vertical ground force over the first 0.1 s of contact (body weights; people's first
-    peak is about 1.1-1.2 at this speed) and the ankle's downward speed over the 10 ms before contact (m/s)."""
+def landing_figures(sim_model: mujoco.MjModel, res, weight_n: float, after_s: float = 3.0) -> dict:
+    """Replays the recorded walk ``res`` (its initial state and controls: bit for bit the walk, checked against
+    its last recorded frame) and measures each foot's landings after ``after_s``: the peak vertical ground force
+    over the first 0.1 s of contact (body weights; people's first peak is about 1.1-1.2 at this speed) and the
+    ankle's downward speed over the 10 ms before contact (m/s)."""
+    ctrl = res.ctrl
     d = mujoco.MjData(sim_model)
-    d.qpos[:] = qpos0
-    d.qvel[:] = qvel0  # seeds other than 0 start drifting: without it the replay is another walk
+    d.qpos[:] = res.qpos0
+    d.qvel[:] = res.qvel0  # seeds other than 0 start drifting
     dt = sim_model.opt.timestep
     soles = [mujoco.mj_name2id(sim_model, mujoco.mjtObj.mjOBJ_GEOM, f"sole_{s}") for s in "lr"]
     feet = [mujoco.mj_name2id(sim_model, mujoco.mjtObj.mjOBJ_BODY, f"foot_{s}") for s in "lr"]
@@ -51,6 +51,7 @@ def landing_figures(
     f6 = np.zeros(6)
     fz = np.zeros((len(ctrl), 2))
     z = np.zeros((len(ctrl), 2))
+    last_frame_step = int(res.frame_step[-1])
     for k in range(len(ctrl)):
         d.ctrl[:] = ctrl[k]
         mujoco.mj_step(sim_model, d)
@@ -61,6 +62,8 @@ def landing_figures(
                     mujoco.mj_contactForce(sim_model, d, i, f6)
                     fz[k, j] += abs(f6[0])
         z[k] = d.xpos[feet, 2]
+        if k + 1 == last_frame_step and not np.array_equal(d.qpos, res.qpos[-1]):
+            raise RuntimeError("the landing replay diverged from the recorded walk")
     on = fz > 0.02 * weight_n
     peaks, speeds = [], []
     first = round(after_s / dt)
@@ -129,7 +132,7 @@ def main() -> None:
         v = g.get(k)
         print(f"  {k:30s} {v:.3f}" if isinstance(v, float) else f"  {k:30s} {v}")
     print(f"  mean speed                     {s.get('mean_speed_mps')}")
-    land = landing_figures(sim.model, res.qpos0, res.qvel0, res.ctrl, sim.body.mass * 9.81)
+    land = landing_figures(sim.model, res, sim.body.mass * 9.81)
     print(f"landings (replayed, {land['landings']} after the first 3 s; medians):")
     print(
         f"  peak vertical ground force     {land['peak_vertical_grf_bw']:.2f} body weights (people ~1.1-1.2)"
@@ -150,7 +153,7 @@ def main() -> None:
         )
         sim_s = Simulation(sc)
         res_s = sim_s.run()
-        ls = landing_figures(sim_s.model, res_s.qpos0, res_s.qvel0, res_s.ctrl, sim_s.body.mass * 9.81)
+        ls = landing_figures(sim_s.model, res_s, sim_s.body.mass * 9.81)
         gs = res_s.summary.get("gait", {})
         per_seed.append(
             {"seed": seed, "status": res_s.summary["status"], "ankle_r": gs.get("ankle_r"), "hip_r": gs.get("hip_r"),

@@ -94,7 +94,16 @@ DECEL = 0.8  # m/s^2: and slows down at most this fast (people stop within two s
 STAND_SPEED_MPS = 0.2  # the walker stands (stops stepping) once its centre of mass is this slow
 STAND_SETTLE_RATE = 2.0  # 1/s
 RECOVERY_MARGIN_M = 0.02  # a standing capture point this far outside the feet starts a step
-DIP_SCALE = 0.614  # share of the reach-limited pelvis dip taken in double support
+DIP_SCALE = 0.614  # share of the reach-limited pelvis dip taken in double support (brisk walking: FAST_*)
+# ... and below brisk walking (fading out as FAST_* fade in), a deeper dip: the legs more bent as the weight passes
+# from one to the other. Measured against 0.614 there (60 s walks): the 1.4 m character at 1.0-1.25 m/s (seeds 0-23
+# and 100-139) fell in 8 of 384 walks instead of 19, at 0.8-0.9 m/s in 3 of 64 instead of 4; navigation suite 374/378
+# (375); benchmarks.push_grid at 1.0-1.3 m/s 143/216 (141); benchmark walk knee r 0.959 -> 0.948, double support
+# 13.8 -> 10.3 %, landings 3.00 -> 2.84 body weights. 0.7: 5 of 384 fell, but a 100 N push at one phase of a step at
+# 1.3 m/s felled the benchmark walker (a test); 0.72 / 0.75 / 0.8 likewise at another phase; 0.65: 4 of 40 of the
+# 1.4 m character at 1.2 m/s fell (0.68: 2, 0.614: 5); at every speed, 1.5 m at 1.4 m/s made 0.876 of the command
+# (a test asks for 0.9); 0.5: 22 of 40 fell.
+DIP_SCALE_WALK = 0.68
 HEEL_RISE_S = 0.18  # the trailing heel lifts this long before toe-off
 HEEL_RISE_MAX = math.radians(27.4)
 # Share of each step's double support spent after touch-down before the trailing foot lifts (the rest is
@@ -1297,7 +1306,7 @@ class WalkController:
         half = 0.5 * min(sp.step_length_m, step)
         reach = 0.97 * self.leg
         z_ds = self.b.ankle_height + math.sqrt(max(0.0, reach * reach - half * half)) + 0.01 * self.speed
-        dip = DIP_SCALE * max(0.0, top - z_ds)
+        dip = mix(DIP_SCALE_WALK, DIP_SCALE, self._fast) * max(0.0, top - z_ds)
         # brisk walking: the dip's vertical acceleration (0.5 dip (2 pi / T)^2 at its top and bottom) stays bounded
         wp = 2.0 * math.pi / sp.step_time_s
         dip -= self._fast * max(0.0, dip - 2.0 * FAST_DIP_ACCEL * G / (wp * wp))

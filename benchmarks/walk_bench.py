@@ -91,9 +91,19 @@ def main() -> None:
         help="also walk seeds 1 .. N-1 once each for the gait and landing figures",
     )
     args = ap.parse_args()
-    scen = parse_scenario(
-        {"version": 1, "walker": {"speed_mps": args.speed}, "max_time_s": args.seconds, "fps": 30}
-    )
+
+    def scenario(seed: int):
+        return parse_scenario(
+            {
+                "version": 1,
+                "walker": {"speed_mps": args.speed},
+                "max_time_s": args.seconds,
+                "fps": 30,
+                "seed": seed,
+            }
+        )
+
+    scen = scenario(0)
     full, loop, bare, summaries = [], [], [], []
     for _ in range(args.repeats):
         sim = Simulation(scen)
@@ -142,16 +152,7 @@ def main() -> None:
     # landings can settle into a harder pattern than the others'
     per_seed = []
     for seed in range(1, args.seeds):
-        sc = parse_scenario(
-            {
-                "version": 1,
-                "walker": {"speed_mps": args.speed},
-                "max_time_s": args.seconds,
-                "fps": 30,
-                "seed": seed,
-            }
-        )
-        sim_s = Simulation(sc)
+        sim_s = Simulation(scenario(seed))
         res_s = sim_s.run()
         ls = landing_figures(sim_s.model, res_s, sim_s.body.mass * 9.81)
         gs = res_s.summary.get("gait", {})

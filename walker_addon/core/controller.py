@@ -1105,13 +1105,12 @@ class WalkController:
                 tv = mix(self.ankle_kv / self.ankle_kp, SWING_ANKLE_TV, ps)
                 self._ankle_torque(q, m, j, self.ankle_kp * (q[j] - m.joint_q[j] - tv * m.joint_qd[j]))
             self._stance_ankle(q, m, st)
-        if swing_u is not None and swing_u < 0.0 and self._push > 0.0:
-            j = f"ankle_{st}_pitch"
-            if tel.step_time < SLAP_S and m.foot_pitch[st] < 0.0:
+        if swing_u is not None and swing_u < 0.0:
+            if self._push > 0.0 and tel.step_time < SLAP_S and m.foot_pitch[st] < 0.0:
                 # the new stance foot lands toes up: its forefoot comes down under the heel's load, not the servo's
+                j = f"ankle_{st}_pitch"
                 serv = self.ankle_kp * (q[j] - m.joint_q[j]) - self.ankle_kv * m.joint_qd[j]
                 self._ankle_torque(q, m, j, max(serv, -SLAP_TAU * self.b.mass))
-        if swing_u is not None and swing_u < 0.0:
             # double support, the trailing foot still down: its ankle pushes off (plantarflexion torque)
             push_off = mix(PUSH_OFF, PUSH_OFF_SLOW, self._slow_push_share())
             if push_off > 0.0:

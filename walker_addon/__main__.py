@@ -151,7 +151,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             where.append(f"summary: {summary_path}")
         if plot_path:
             where.append(f"map: {plot_path}")
-        capped = speed_cap_note(s, scenario.walker.speed_mps)
+        capped = speed_cap_note(s, scenario.walker.speed_mps, scenario.goal is None)
         print(f"{s['status']}: {s['message']}{capped} ({', '.join(where)})", file=sys.stderr)
     return 0
 

@@ -42,7 +42,8 @@ def test_simulate_says_when_the_asked_speed_is_faster_than_the_character_walks(t
         p = run("simulate", str(sc), "-o", str(tmp_path / f"r{speed}.npz"))
         assert p.returncode == 0, p.stderr
         line = p.stderr.strip().splitlines()[-1]
-        assert ("speed held to" in line and "asked for 1.60" in line) == said, line
+        assert ("speed set point held to" in line and "asked for 1.60" in line) == said, line
+        assert "it walked at" not in line, line  # a 2 s walk has no mean speed (it is taken after 3 s)
 
 
 @pytest.mark.parametrize(

@@ -208,7 +208,7 @@ class WALKER_OT_generate(bpy.types.Operator):
         status = str(result.summary.get("status", "?"))
         s.last_status = f"Run {s.run_index}: {status} - {result.summary.get('message', '')}"
         level = "WARNING" if status == "fell" else "INFO"
-        capped = speed_cap_note(result.summary, sim.scenario.walker.speed_mps)
+        capped = speed_cap_note(result.summary, sim.scenario.walker.speed_mps, sim.scenario.goal is None)
         self.report({level}, f"{s.last_status} ({result.n_frames} frames{capped}); Bake to keyframe it")
         return {"FINISHED"}
 

@@ -132,13 +132,30 @@ def gait_metrics(
     return out
 
 
-def speed_cap_note(summary: dict[str, Any], asked_mps: float) -> str:
-    """A clause for the outcome's message when the walk was held to the character's fastest set point (the
-    summary's ``max_speed_mps``) because ``asked_mps`` was faster; empty otherwise."""
+SPEED_SHORT = 0.9  # a walk without a goal that makes less than this share of the speed asked says so
+
+
+def speed_cap_note(summary: dict[str, Any], asked_mps: float, straight: bool = False) -> str:
+    """A clause for the outcome's message about the speed: when the walk was held to the character's fastest
+    set point (the summary's ``max_speed_mps``) because ``asked_mps`` was faster, and, for a walk with no goal
+    (``straight``) that did not fall, when it made less than SPEED_SHORT of ``asked_mps`` (brisk walking
+    beyond what this character's gait reaches, docs/method.md); empty otherwise."""
     v_max = float(summary.get("max_speed_mps") or 0.0)
-    if not 0.0 < v_max < asked_mps:
-        return ""
-    return f"; speed held to {v_max:.2f} m/s, the fastest this character walks (asked for {asked_mps:.2f})"
+    out = ""
+    if 0.0 < v_max < asked_mps:
+        out = f"; speed set point held to {v_max:.2f} m/s, the fastest this character is asked for (asked for {asked_mps:.2f})"
+    v = summary.get("mean_speed_mps")
+    if (
+        straight
+        and v is not None
+        and asked_mps > 0.0
+        and not summary.get("fell")
+        and v < SPEED_SHORT * asked_mps
+    ):
+        out += (
+            f"; it walked at {v:.2f} m/s, {v / asked_mps:.2f} of the speed asked (its gait goes no brisker)"
+        )
+    return out
 
 
 def summarize(sim, res) -> dict[str, Any]:

@@ -119,7 +119,8 @@ def test_walk_is_human_in_its_timing_and_joint_curves():
     res = _walk(1.0, seconds=30.0)
     g = res.summary["gait"]
     assert 50.0 <= g["stance_pct"] <= 68.0, g
-    assert g["hip_r"] >= 0.9 and g["knee_r"] >= 0.88 and g["ankle_r"] >= 0.3, g
+    # ankle r: 0.41 while the push-off began at 1.0 m/s (PUSH_VHAT), 0.83 now
+    assert g["hip_r"] >= 0.9 and g["knee_r"] >= 0.88 and g["ankle_r"] >= 0.75, g
     assert g["peak_swing_knee_flexion_deg"] >= 45.0, g
     assert 80.0 <= g["cadence_spm"] <= 130.0, g
 
@@ -135,15 +136,28 @@ def _foot_pitch_deg(res, side: str) -> np.ndarray:
 @pytest.mark.parametrize("height", [1.5, 1.9])
 def test_slow_walk_keeps_both_feet_down_as_people_do(height):
     """At 0.6 m/s people spend about a quarter of the cycle with both feet down. The trailing toes push off
-    (PUSH_OFF_SLOW) and stay on the ground while the other foot takes the weight: double support at least 12 %
-    of the cycle (5-6 % before, when the trailing leg lifted its foot within ~40 ms of the other's landing), and
-    stance near people's 60 %."""
+    (PUSH_OFF_SLOW) and stay on the ground while the other foot takes the weight, then roll off the toes
+    (PUSH_VHAT): double support at least 17 % of the cycle (21 % today; 5-6 % when the trailing leg lifted its
+    foot within ~40 ms of the other's landing, 16 % while the foot lifted flat), and stance near people's 60 %."""
     doc = {"version": 1, "walker": {"speed_mps": 0.6, "height_m": height}, "max_time_s": 30.0}
     s = Simulation(parse_scenario(doc)).run().summary
     assert s["status"] == "timeout" and not s["fell"], s["message"]
     g = s["gait"]
-    assert g["double_support_pct"] >= 12.0, g
+    assert g["double_support_pct"] >= 17.0, g
     assert 55.0 <= g["stance_pct"] <= 65.0, g
+
+
+@pytest.mark.parametrize("speed", [0.6, 0.8])
+def test_slow_walk_rolls_off_its_toes(speed):
+    """Slower than people's own pace the trailing foot rolls off its toes too (controller.PUSH_VHAT from 0.1
+    sqrt(g x leg length)): the ankle plantarflexes after toe-off (people: -20 deg; today -17 to -19 deg) and its
+    curve follows people's (r 0.62-0.71 today; 0.29-0.36 when the foot lifted flat below 1.0 m/s)."""
+    res = _walk(speed, seconds=30.0)
+    g = res.summary["gait"]
+    assert res.summary["status"] == "timeout", res.summary["message"]
+    assert g["ankle_r"] >= 0.55 and g["knee_r"] >= 0.9 and g["hip_r"] >= 0.75, g
+    ankle = res.summary["gait_curves_deg"]["ankle_curve_deg"]
+    assert min(ankle[28:41]) <= -12.0, ankle  # 56-80 % of the cycle (it stayed above +2 deg before)
 
 
 def test_pushes_off_at_its_own_pace():
@@ -269,7 +283,7 @@ def test_angular_momentum_correction_keeps_the_walk_at_speed(monkeypatch):
     is the measured ~0.1 x mass x speed x height, and the correction is fully in use."""
     import walker_addon.core.controller as ctl_mod
 
-    # the push-off (controller.PUSH_VHAT) just begins at 1 m/s and speeds the walk up by itself: left out here
+    # the push-off (controller.PUSH_VHAT) is on at 1 m/s and speeds the walk up by itself: left out here
     monkeypatch.setattr(ctl_mod, "PUSH_VHAT", (9.0, 9.1, 9.2, 9.3))
 
     def walk(ff: float):

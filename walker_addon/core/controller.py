@@ -111,8 +111,8 @@ HEEL_RISE_MAX = math.radians(27.4)
 # support near people's ~20 % of the cycle and the trailing leg loaded while the new stance leg takes weight).
 DS_LIFT = 0.674
 PUSH_OFF = 0.258  # share of the body weight the trailing toes push with in that double support
-# Walking slowly, steadily and straight (the speed set point and the speed asked for up to PUSH_VHAT[0] sqrt(g x
-# leg length), 1.0 m/s for 1.75 m; fading out over PUSH_VHAT's first ramp and with ff_now), the trailing toes
+# Walking slowly, steadily and straight (the speed set point and the speed asked for up to SLOW_PUSH_VHAT[0] sqrt(g x
+# leg length), 1.0 m/s for 1.75 m; fading out up to SLOW_PUSH_VHAT[1] and with ff_now), the trailing toes
 # push harder: PUSH_OFF_SLOW x the body weight at PUSH_OFF_TOE, 1.1 N*m/kg (people's push-off peaks at 1.2-1.5).
 # With PUSH_OFF's share the leg lifted the trailing foot off the ground within ~40 ms of the other foot's landing
 # at 0.6 m/s: double support was 5-8 % of the cycle (people: ~25-30 % that slowly); now 16-18 %. Measured with
@@ -121,6 +121,7 @@ PUSH_OFF = 0.258  # share of the body weight the trailing toes push with in that
 # 1.5 and 2.0 made that character fall more often (1-2 of 4 seeds); gated by the set point alone (not by the
 # speed asked for and ff_now) it changed the start of every walk, and the navigation suite lost 3 of 378.
 PUSH_OFF_SLOW = 1.25
+SLOW_PUSH_VHAT = (0.33, 0.42)
 PUSH_OFF_TOE = 0.09  # m ahead of the ankle: where that push acts
 ARM_GAIN = 1.2  # shoulder swing per hip swing (counters the legs' twist of the trunk)
 ARM_ROLL = math.radians(5.0)  # the arms a little out from the trunk
@@ -129,8 +130,8 @@ ELBOW_BEND = math.radians(15.0)  # and the elbows a little bent (more as the arm
 SWING_ANKLE_U = (0.0, 0.2, 0.7, 0.92)
 SWING_NEUTRAL_RAD = math.radians(2.0)
 SWING_SOLE_GAP = 0.025  # m
-# Push-off, walking near people's own pace: set points from PUSH_VHAT[0] to PUSH_VHAT[3] sqrt(g x leg length),
-# fully from [1] to [2] (1.75 m: 1.0-1.42 m/s, fully 1.27-1.33; people's own pace is about 0.42). People roll onto
+# Push-off, walking up to people's own pace: set points from PUSH_VHAT[0] to PUSH_VHAT[3] sqrt(g x leg length),
+# fully from [1] to [2] (1.75 m: 0.3-1.42 m/s, fully 0.6-1.33; people's own pace is about 0.42). People roll onto
 # their forefoot and plantarflex to -20 deg just after toe-off; the box foot (no toe joint) lifted flat and its
 # ankle never went below +2 deg (ankle curve r 0.43). Now the trailing heel rises higher before toe-off
 # (PUSH_HEEL_RISE instead of HEEL_RISE_MAX), and the swing starts from the foot rolled on its toe edge to
@@ -140,8 +141,12 @@ SWING_SOLE_GAP = 0.025  # m
 # then plantarflexes by up to SWING_PF more over the first SWING_PF_U of the swing (half a sine), the toes kept
 # clear of the floor and the foot's pitch under SWING_PITCH_MAX both as planned and as measured, the measured foot
 # moved on by SWING_LOOK_S at its present rates (bounded by the plan alone, the toes caught the floor: 6 of 8 walks
-# of 1.5 m at 1.3 m/s fell). Not in slow walking (people push off little) nor brisk walking (full push-off up to
-# 0.47 made 1.5 m at 1.3 m/s fall in 7 of 8 walks). The pitch bound is people's: their rear foot reaches ~72 deg
+# of 1.5 m at 1.3 m/s fell). Not in brisk walking (full push-off up to 0.47 made 1.5 m at 1.3 m/s fall in 7 of 8
+# walks). Until session 13 it began at 0.33 (1.0 m/s for 1.75 m, fully from 0.42): slower walks lifted the foot
+# flat, ankle r 0.24-0.43 at 0.6-0.8 m/s and 0.39-0.72 at 1.0 m/s; from 0.1 (fully 0.2) they are 0.57-0.71 and
+# 0.80-0.86, knee r 0.944 -> 0.956 (median of 1.4-2.1 m x 0.6 / 0.8 / 1.0 m/s), double support 11.8 -> 20.5 %
+# (people: about 20-30 % that slowly); hip r 0.960 -> 0.912; the 1.4 m character at 0.8-0.9 m/s fell in none of 64
+# walks (3 before), at 1.0-1.1 m/s in none of 192 (2 before). The pitch bound is people's: their rear foot reaches ~72 deg
 # toes down at 62-64 % of the cycle (the shank ~52 deg behind the vertical, knee less hip flexion, plus ~20 deg of
 # plantarflexion). Before (to 42f3e63) the plan rolled the foot over the first 6 % of the swing, lifting it 0.01 m,
 # with the ankle's torque held to 1.2 N*m/kg: the ankle stayed at +24 deg until 30 ms after lift-off and reached
@@ -157,7 +162,7 @@ SWING_SOLE_GAP = 0.025  # m
 # in 10 of 40 walks (3 before); lifted 0.01 m, in 4 of 40 and at 1.1 m/s in 7; lifted 0.02 m, 5 and 0 (3 and 2
 # before); lifted 0.03 m, 2 and 2, but landing harder (the benchmark walk 2.9 -> 4.1 body weights) and over the
 # 384 walks 23 falls. Without SLAP_* 18 of 40 fell; with the pitch bound at 80 deg (as before), 22 of 40.
-PUSH_VHAT = (0.33, 0.42, 0.44, 0.47)
+PUSH_VHAT = (0.1, 0.2, 0.44, 0.47)
 PUSH_HEEL_RISE = math.radians(35.0)
 TOE_OFF_PITCH = math.radians(65.0)
 TOE_OFF_LIFT = 0.02
@@ -898,9 +903,9 @@ class WalkController:
 
     def _slow_push_share(self) -> float:
         """How much of the slow walk's harder trailing push (PUSH_OFF_SLOW) is in use (0-1): in steady straight
-        walking (ff_now), fading out over PUSH_VHAT's first ramp of the faster of the set point and the speed
-        asked for."""
-        v0, v1 = PUSH_VHAT[0], PUSH_VHAT[1]
+        walking (ff_now), fading out over SLOW_PUSH_VHAT of the faster of the set point and the speed asked
+        for."""
+        v0, v1 = SLOW_PUSH_VHAT
         up = (max(self.speed, self._want_mps) / self.v_unit - v0) / (v1 - v0)
         return self.ff_now * (1.0 - min(1.0, max(0.0, up)))
 

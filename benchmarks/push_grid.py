@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import multiprocessing as mp
 
-from benchmarks.walk_matrix import walker_doc
+from benchmarks.walk_matrix import check_walker, walker_doc
 from walker_addon.core.scenario import parse_scenario
 from walker_addon.core.simulation import simulate
 
@@ -45,6 +45,7 @@ def main() -> None:
     ap.add_argument("--at", type=float, default=9.0, help="time of the first push (s)")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
+    check_walker(ap, args.height, args.speed)
     times = [args.at + i * SPACING_S for i in range(PHASES)]
     cases = [(args.height, args.speed, t, side, f) for side in SIDES for f in FORCES for t in times]
     with mp.Pool(args.jobs) as pool:

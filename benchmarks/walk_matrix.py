@@ -15,7 +15,7 @@ import argparse
 import multiprocessing as mp
 import statistics
 
-from walker_addon.core.scenario import parse_scenario
+from walker_addon.core.scenario import ScenarioError, parse_scenario
 from walker_addon.core.simulation import Simulation
 
 SPEEDS = (0.6, 1.0, 1.4)
@@ -35,6 +35,14 @@ GAIT_KEYS = (
 def walker_doc(height: float, speed: float) -> dict:
     """The scenario's walker of this height (mass 70 kg x (height / 1.75 m)^2) at this speed."""
     return {"speed_mps": speed, "height_m": height, "mass_kg": 70.0 * (height / 1.75) ** 2}
+
+
+def check_walker(ap: argparse.ArgumentParser, height: float, speed: float) -> None:
+    """Refuse a walker the scenario format refuses, in one line and before any worker starts (exit 2)."""
+    try:
+        parse_scenario({"version": 1, "walker": walker_doc(height, speed)})
+    except ScenarioError as e:
+        ap.error(str(e))
 
 
 def run_case(case: tuple[float, float, float, int]) -> dict:

@@ -17,7 +17,7 @@ import argparse
 import multiprocessing as mp
 import statistics
 
-from benchmarks.walk_matrix import run_case
+from benchmarks.walk_matrix import check_walker, run_case
 
 
 def main() -> None:
@@ -29,6 +29,7 @@ def main() -> None:
     ap.add_argument("--first", type=int, default=0, help="the first seed")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
+    check_walker(ap, args.height, args.speed)
     cases = [(args.speed, args.height, args.seconds, sd) for sd in range(args.first, args.first + args.seeds)]
     with mp.Pool(args.jobs) as pool:
         rows = pool.map(run_case, cases)

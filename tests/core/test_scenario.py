@@ -84,3 +84,15 @@ def test_invalid_fields_are_named(doc, field):
 def test_non_finite_and_malformed_json_refused(text):
     with pytest.raises(ScenarioError):
         loads_scenario(text)
+
+
+def test_scenario_error_survives_a_worker_process():
+    """A batch run with multiprocessing gets the worker's ScenarioError back as itself (before, unpickling it
+    failed inside the pool's result thread and the batch hung)."""
+    import pickle
+
+    with pytest.raises(ScenarioError) as e:
+        parse_scenario({"version": 1, "walker": {"speed_mps": 1.7}})
+    back = pickle.loads(pickle.dumps(e.value))
+    assert type(back) is ScenarioError and str(back) == str(e.value)
+    assert (back.field_path, back.problem) == (e.value.field_path, e.value.problem)

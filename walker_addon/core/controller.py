@@ -21,7 +21,7 @@ ankle presses (SPEC.md: the paper had no balance feedback; this is what the prod
   through the stance hip, as in SIMBICON; it pushes but never pulls, and walking briskly it first yields under
   each landing), the swing leg carries the foot along its path through the swing's
   key positions (the 13 per cycle of :mod:`walker_addon.core.gait`) against the measured pelvis, so it lands
-  where it was planned in the world. The trailing heel rises before toe-off (near people's own pace the foot
+  where it was planned in the world. The trailing heel rises before toe-off (up to people's own pace the foot
   then rolls off its toes and the ankle plantarflexes: PUSH_VHAT), the pelvis dips in double support, the
   arms swing opposite to the legs by forward kinematics.
 - Standing, and the start's weight shift onto the first stance foot, are position control of the whole pose

@@ -45,6 +45,11 @@ class ScenarioError(ValueError):
         self.problem = problem
         super().__init__(f"{field_path}: {problem}" if field_path else problem)
 
+    def __reduce__(self):
+        # picklable with its two arguments: raised in a worker process (a batch of walks run with
+        # multiprocessing), it reaches the parent as itself instead of hanging the pool
+        return (type(self), (self.field_path, self.problem))
+
 
 @dataclass(frozen=True)
 class WalkerParams:

@@ -111,8 +111,8 @@ HEEL_RISE_MAX = math.radians(27.4)
 # support near people's ~20 % of the cycle and the trailing leg loaded while the new stance leg takes weight).
 DS_LIFT = 0.674
 PUSH_OFF = 0.258  # share of the body weight the trailing toes push with in that double support
-# Walking slowly, steadily and straight (the speed set point and the speed asked for up to SLOW_PUSH_VHAT[0] sqrt(g x
-# leg length), 1.0 m/s for 1.75 m; fading out up to SLOW_PUSH_VHAT[1] and with ff_now), the trailing toes
+# Walking slowly, steadily and straight (the speed set point and the speed asked for up to SLOW_PUSH_VHAT[0]
+# sqrt(g x leg length), 1.0 m/s for 1.75 m; fading out up to SLOW_PUSH_VHAT[1] and with ff_now), the trailing toes
 # push harder: PUSH_OFF_SLOW x the body weight at PUSH_OFF_TOE, 1.1 N*m/kg (people's push-off peaks at 1.2-1.5).
 # With PUSH_OFF's share the leg lifted the trailing foot off the ground within ~40 ms of the other foot's landing
 # at 0.6 m/s: double support was 5-8 % of the cycle (people: ~25-30 % that slowly); now 16-18 %. Measured with
@@ -146,10 +146,10 @@ SWING_SOLE_GAP = 0.025  # m
 # flat, ankle r 0.24-0.43 at 0.6-0.8 m/s and 0.39-0.72 at 1.0 m/s; from 0.1 (fully 0.2) they are 0.57-0.71 and
 # 0.80-0.86, knee r 0.944 -> 0.956 (median of 1.4-2.1 m x 0.6 / 0.8 / 1.0 m/s), double support 11.8 -> 20.5 %
 # (people: about 20-30 % that slowly); hip r 0.960 -> 0.912; the 1.4 m character at 0.8-0.9 m/s fell in none of 64
-# walks (3 before), at 1.0-1.1 m/s in none of 192 (2 before). The pitch bound is people's: their rear foot reaches ~72 deg
-# toes down at 62-64 % of the cycle (the shank ~52 deg behind the vertical, knee less hip flexion, plus ~20 deg of
-# plantarflexion). Before (to 42f3e63) the plan rolled the foot over the first 6 % of the swing, lifting it 0.01 m,
-# with the ankle's torque held to 1.2 N*m/kg: the ankle stayed at +24 deg until 30 ms after lift-off and reached
+# walks (3 before), at 1.0-1.1 m/s in none of 192 (2 before). The pitch bound is people's: their rear foot reaches
+# ~72 deg toes down at 62-64 % of the cycle (the shank ~52 deg behind the vertical, knee less hip flexion, plus ~20
+# deg of plantarflexion). Before (to 42f3e63) the plan rolled the foot over the first 6 % of the swing, lifting it
+# 0.01 m, with the ankle's torque held to 1.2 N*m/kg: the ankle stayed at +24 deg until 30 ms after lift-off and reached
 # -13 deg only at 68 % of the cycle (people: -14 at 60 %); a 4 % later curve costs r 0.1. Measured against that
 # (60 s walks; medians; docs/method.md has the tables):
 # - 1.75 m at 1.3 m/s: ankle r 0.71-0.76 (seeds 0-3, 6-8) -> 0.82-0.84 (seeds 0-9), hip 0.96 -> 0.93, knee 0.97 ->

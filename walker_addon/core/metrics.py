@@ -143,7 +143,10 @@ def speed_cap_note(summary: dict[str, Any], asked_mps: float, straight: bool = F
     v_max = float(summary.get("max_speed_mps") or 0.0)
     out = ""
     if 0.0 < v_max < asked_mps:
-        out = f"; speed set point held to {v_max:.2f} m/s, the fastest this character is asked for (asked for {asked_mps:.2f})"
+        out = (
+            f"; speed set point held to {v_max:.2f} m/s, the fastest this character is asked for "
+            f"(asked for {asked_mps:.2f})"
+        )
     v = summary.get("mean_speed_mps")
     if (
         straight
@@ -152,9 +155,7 @@ def speed_cap_note(summary: dict[str, Any], asked_mps: float, straight: bool = F
         and not summary.get("fell")
         and v < SPEED_SHORT * asked_mps
     ):
-        out += (
-            f"; it walked at {v:.2f} m/s, {v / asked_mps:.2f} of the speed asked (its gait goes no brisker)"
-        )
+        out += f"; it walked at {v:.2f} m/s, {v / asked_mps:.2f} of the speed asked"
     return out
 
 

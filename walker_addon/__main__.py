@@ -109,7 +109,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         [("the scenario", src), ("-o/--output", out), ("--summary", summary_path), ("--plot", plot_path)]
     )
 
-    from .core.metrics import speed_cap_note
+    from .core.metrics import speed_note
     from .core.simulation import Simulation
 
     sim = Simulation(scenario)
@@ -151,8 +151,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             where.append(f"summary: {summary_path}")
         if plot_path:
             where.append(f"map: {plot_path}")
-        capped = speed_cap_note(s, scenario.walker.speed_mps, scenario.goal is None)
-        print(f"{s['status']}: {s['message']}{capped} ({', '.join(where)})", file=sys.stderr)
+        note = speed_note(s, scenario)
+        print(f"{s['status']}: {s['message']}{note} ({', '.join(where)})", file=sys.stderr)
     return 0
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from walker_addon.core.metrics import speed_cap_note
+from walker_addon.core.metrics import speed_note
 from walker_addon.core.scenario import parse_scenario
 from walker_addon.core.simulation import Simulation
 
@@ -89,7 +89,7 @@ def test_faster_command_never_walks_slower():
     # the summary says how fast this character walks at most: 0.505 sqrt(g x leg length), 1.42 m/s for 1.5 m
     assert 1.4 < s16["max_speed_mps"] < 1.45, s16["max_speed_mps"]
     # and the outcome's message says both: the set point held, and the speed really walked (short of the asked)
-    note = speed_cap_note(s16, 1.6, straight=True)
+    note = speed_note(s16, parse_scenario({"version": 1, "walker": {"speed_mps": 1.6}}))
     assert "set point held to 1.4" in note and f"it walked at {s16['mean_speed_mps']:.2f} m/s" in note, note
 
 
@@ -97,11 +97,13 @@ def test_speed_note_speaks_only_of_a_short_straight_walk():
     """The clause about the speed walked: only for a walk with no goal (a navigated walk slows for its turns and
     its goal) that did not fall and made less than 0.9 of the speed asked."""
     s = {"max_speed_mps": 1.5, "mean_speed_mps": 1.2, "fell": False}
-    assert "it walked at 1.20 m/s, 0.86 of the speed asked" in speed_cap_note(s, 1.4, straight=True)
-    assert speed_cap_note(s, 1.4, straight=False) == ""
-    assert speed_cap_note({**s, "fell": True}, 1.4, straight=True) == ""
-    assert speed_cap_note({**s, "mean_speed_mps": 1.27}, 1.4, straight=True) == ""
-    assert speed_cap_note({**s, "mean_speed_mps": None}, 1.4, straight=True) == ""
+    straight = parse_scenario({"version": 1, "walker": {"speed_mps": 1.4}})
+    to_goal = parse_scenario({"version": 1, "walker": {"speed_mps": 1.4}, "goal": {"position": [8.0, 0.0]}})
+    assert "it walked at 1.20 m/s, 0.86 of the speed asked" in speed_note(s, straight)
+    assert speed_note(s, to_goal) == ""
+    assert speed_note({**s, "fell": True}, straight) == ""
+    assert speed_note({**s, "mean_speed_mps": 1.27}, straight) == ""
+    assert speed_note({**s, "mean_speed_mps": None}, straight) == ""
 
 
 def test_walks_60s_at_1mps_without_falling():

@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 from bpy.props import EnumProperty, StringProperty
 
-from ..core.metrics import speed_cap_note
+from ..core.metrics import speed_note
 from ..core.scenario import ScenarioError
 from . import bake, character_objects, export, scene_reader, visuals
 
@@ -208,8 +208,8 @@ class WALKER_OT_generate(bpy.types.Operator):
         status = str(result.summary.get("status", "?"))
         s.last_status = f"Run {s.run_index}: {status} - {result.summary.get('message', '')}"
         level = "WARNING" if status == "fell" else "INFO"
-        capped = speed_cap_note(result.summary, sim.scenario.walker.speed_mps, sim.scenario.goal is None)
-        self.report({level}, f"{s.last_status} ({result.n_frames} frames{capped}); Bake to keyframe it")
+        note = speed_note(result.summary, sim.scenario)
+        self.report({level}, f"{s.last_status} ({result.n_frames} frames{note}); Bake to keyframe it")
         return {"FINISHED"}
 
     # --- synchronous (scripts, background)

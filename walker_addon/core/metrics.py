@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import csv
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .anthropometry import DATA_DIR
+
+if TYPE_CHECKING:
+    from .scenario import Scenario
 
 
 def normative_curves() -> dict[str, np.ndarray]:
@@ -135,11 +138,12 @@ def gait_metrics(
 SPEED_SHORT = 0.9  # a walk without a goal that makes less than this share of the speed asked says so
 
 
-def speed_cap_note(summary: dict[str, Any], asked_mps: float, straight: bool = False) -> str:
+def speed_note(summary: dict[str, Any], scenario: Scenario) -> str:
     """A clause for the outcome's message about the speed: when the walk was held to the character's fastest
-    set point (the summary's ``max_speed_mps``) because ``asked_mps`` was faster, and, for a walk with no goal
-    (``straight``) that did not fall, when it made less than SPEED_SHORT of ``asked_mps`` (brisk walking
-    beyond what this character's gait reaches, docs/method.md); empty otherwise."""
+    set point (the summary's ``max_speed_mps``) because the scenario's ``walker.speed_mps`` was faster, and, for
+    a walk with no goal that did not fall, when it made less than SPEED_SHORT of that speed (brisk walking beyond
+    what this character's gait reaches, docs/method.md; or pushes); empty otherwise."""
+    asked_mps = scenario.walker.speed_mps
     v_max = float(summary.get("max_speed_mps") or 0.0)
     out = ""
     if 0.0 < v_max < asked_mps:
@@ -148,13 +152,8 @@ def speed_cap_note(summary: dict[str, Any], asked_mps: float, straight: bool = F
             f"(asked for {asked_mps:.2f})"
         )
     v = summary.get("mean_speed_mps")
-    if (
-        straight
-        and v is not None
-        and asked_mps > 0.0
-        and not summary.get("fell")
-        and v < SPEED_SHORT * asked_mps
-    ):
+    short = v is not None and asked_mps > 0.0 and v < SPEED_SHORT * asked_mps
+    if scenario.goal is None and not summary.get("fell") and short:
         out += f"; it walked at {v:.2f} m/s, {v / asked_mps:.2f} of the speed asked"
     return out
 

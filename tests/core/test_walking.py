@@ -79,6 +79,26 @@ def test_small_character_is_not_thrown_up_by_its_landings(seed):
     assert abs(s["mean_speed_mps"] - 0.9) <= 0.05 * 0.9, s["mean_speed_mps"]
 
 
+@pytest.mark.parametrize("seed", [17, 113])
+def test_small_brisk_walker_slows_down_when_it_staggers(seed):
+    """The 1.4 m character at 1.2 m/s: a landing that throws the body sideways (over 0.11 sqrt(g x leg length),
+    about 0.3 m/s) slows the set point for a while (controller.CAUTION_*), as people do when they stagger. Both
+    seeds fell without it (at 49 s and 47 s: the sway grew over the next steps)."""
+    sc = parse_scenario(
+        {
+            "version": 1,
+            "seed": seed,
+            "walker": {"speed_mps": 1.2, "height_m": 1.4, "mass_kg": 44.8},
+            "max_time_s": 60,
+        }
+    )
+    sim = Simulation(sc)
+    s = sim.run().summary
+    assert s["status"] == "timeout" and not s["fell"], s["message"]
+    assert sim.controller.cautions >= 1
+    assert s["mean_speed_mps"] >= 0.93 * 1.2, s["mean_speed_mps"]
+
+
 def test_faster_command_never_walks_slower():
     """A command beyond what the gait walks is walked at the gait's fastest (controller.SPEED_MAX_FR): the 1.5 m
     character asked for 1.6 m/s walks as fast as asked for 1.4 m/s (30 s walks: 1.25 m/s at 1.4; at 1.6 it made 1.10

@@ -275,6 +275,19 @@ LOAD_GAP_S = 0.1
 # m/s 0.692 -> 0.799; 1.75 m at 1.6 m/s 0.808 as before the loading response (0.818 with it, uncapped); 0.52: 1 fall
 # in 160, 0.53: 1 in 40.
 SPEED_MAX_FR = 0.505
+# Caution: a touch-down with the body moving sideways faster than CAUTION_VY sqrt(g x leg length) (about 0.3 m/s;
+# steady walks stay under 0.2) slows the speed set point to CAUTION_SPEED of the command for CAUTION_S (s), as
+# people slow down when they stagger. The smallest characters' falls in brisk walking began so: a hard landing turned
+# the sideways speed round and the sway grew over the next 4-8 steps. Only in a walk asked for at a held speed
+# (CMD_HELD_S; with it in navigated walks too, the suite lost wall_5@2) and not within PUSH_CALM_S of a hurried step
+# (a push's recovery: slowing then cost 9 of the 91 of 144 sideways pushes survived). Measured, 60 s walks of the
+# 1.4 m character at 1.0-1.25 m/s (seeds 0-23 and 100-139): falls 6 -> 1 of 384; at 0.6-0.9 m/s none of 96 before
+# or after; at 1.0-1.2 m/s 13 of 27 walks slowed once or twice, for 2-4 % of their mean speed (none at 1.25 m/s,
+# none of 27 walks of 1.5-1.9 m at 0.8-1.4 m/s). The tests' other walks never stagger so: the same bit for bit. Of
+# the six walks that fell, 0.8 of the command saved 5 and a threshold of 0.13 saved 4.
+CAUTION_VY = 0.11
+CAUTION_S = 3.0
+CAUTION_SPEED = 0.7
 
 
 def mix(a: float, b: float, k: float) -> float:
@@ -408,6 +421,7 @@ class WalkController:
         self.speed = 0.0
         self.cmd_speed = 0.0
         self.steps_taken = 0
+        self.cautions = 0  # touch-downs that slowed the walk (CAUTION_VY)
         self.stopped_at: float | None = None
         self.heading_des = start_heading  # where the walk should point: the commanded turning, integrated
         mx = 0.5 * (ankle_xy["l"][0] + ankle_xy["r"][0])
@@ -440,6 +454,8 @@ class WalkController:
         self.ff_now = 0.0  # the angular-momentum correction in use: 1 in steady straight walking, else 0
         self.push_now = 0.0  # the push-off in use (PUSH_VHAT): 1 in steady straight walking, else 0
         self._push_calm_s = 0.0  # how long the steps have not hurried
+        # s: until then the speed set point is held to CAUTION_SPEED of the command
+        self._caution_until = -1.0
         self._push = 0.0  # the push-off's share this tick (_push_share, once per tick)
         self._fast = self._ff = 0.0  # and the brisk-walking and angular-momentum shares (likewise)
         self.steady_s = 0.0
@@ -582,6 +598,8 @@ class WalkController:
         self.cmd = cmd
         tel = self.tel
         want = 0.0 if cmd.stop else max(0.0, cmd.speed_mps)
+        if m.t < self._caution_until:
+            want = min(want, CAUTION_SPEED * cmd.speed_mps)
         self._want_mps = want
         # a commanded speed held constant (a straight walk asked for at once) is reached at ACCEL_HELD; one the
         # navigator ramps itself is followed at ACCEL
@@ -979,6 +997,13 @@ class WalkController:
         self.steps_taken += 1
         tel.plan = plan
         self._adapt_speed(m)
+        if tel.phase == "walk" and self._cmd_held_s >= CMD_HELD_S:
+            # staggering sideways (CAUTION_VY): slow down for a while
+            hd = self.heading_des
+            v_side = -math.sin(hd) * m.com_vel[0] + math.cos(hd) * m.com_vel[1]
+            if abs(v_side) > CAUTION_VY * self.v_unit and self._push_calm_s >= PUSH_CALM_S:
+                self._caution_until = m.t + CAUTION_S
+                self.cautions += 1
         body_speed = math.hypot(m.com_vel[0], m.com_vel[1])
         if self.stopping and body_speed < STAND_SPEED_MPS:
             # the closing step is down and the body has come to rest over the feet: stand

@@ -16,8 +16,8 @@ from walker_addon.core.scenario import parse_scenario
 from walker_addon.core.simulation import Simulation
 
 
-def _walk(speed: float, height: float = 1.75, seconds: float = 60.0, seed: int = 0):
-    sc = parse_scenario(
+def _scenario(speed: float, height: float = 1.75, seconds: float = 60.0, seed: int = 0):
+    return parse_scenario(
         {
             "version": 1,
             "seed": seed,
@@ -25,7 +25,10 @@ def _walk(speed: float, height: float = 1.75, seconds: float = 60.0, seed: int =
             "max_time_s": seconds,
         }
     )
-    return Simulation(sc).run()
+
+
+def _walk(speed: float, height: float = 1.75, seconds: float = 60.0, seed: int = 0):
+    return Simulation(_scenario(speed, height, seconds, seed)).run()
 
 
 def _torso_yaw_deg(res) -> np.ndarray:
@@ -84,15 +87,7 @@ def test_small_brisk_walker_slows_down_when_it_staggers(seed):
     """The 1.4 m character at 1.2 m/s: a landing that throws the body sideways (over 0.11 sqrt(g x leg length),
     about 0.3 m/s) slows the set point for a while (controller.CAUTION_*), as people do when they stagger. Both
     seeds fell without it (at 49 s and 47 s: the sway grew over the next steps)."""
-    sc = parse_scenario(
-        {
-            "version": 1,
-            "seed": seed,
-            "walker": {"speed_mps": 1.2, "height_m": 1.4, "mass_kg": 44.8},
-            "max_time_s": 60,
-        }
-    )
-    sim = Simulation(sc)
+    sim = Simulation(_scenario(1.2, 1.4, seed=seed))
     s = sim.run().summary
     assert s["status"] == "timeout" and not s["fell"], s["message"]
     assert sim.controller.cautions >= 1

@@ -2,8 +2,8 @@
 
 Straight walks are asserted at 0.6/1.0/1.4 m/s for 1.5 and 1.9 m characters and two seeds (another seed starts
 the body drifting and the arms off their pose): within 5 % of the commanded speed at 0.6 and 1.0 m/s and within
-10 % at 1.4 m/s (today 0.90-0.91 for 1.5 m, walking at 0.5 sqrt(g x leg length) with the controller's brisk-walking
-settings, and 0.93 for 1.9 m).
+10 % at 1.4 m/s (today 0.92 for 1.5 m, walking at 0.5 sqrt(g x leg length) with the controller's brisk-walking
+settings, and 0.95 for 1.9 m).
 """
 
 from __future__ import annotations
@@ -82,16 +82,17 @@ def test_small_character_is_not_thrown_up_by_its_landings(seed):
     assert abs(s["mean_speed_mps"] - 0.9) <= 0.05 * 0.9, s["mean_speed_mps"]
 
 
-@pytest.mark.parametrize("seed", [17, 113])
+@pytest.mark.parametrize("seed", [11, 19])
 def test_small_brisk_walker_slows_down_when_it_staggers(seed):
-    """The 1.4 m character at 1.2 m/s: a landing that throws the body sideways (over 0.11 sqrt(g x leg length),
+    """The 1.4 m character at 1.15 m/s: a landing that throws the body sideways (over 0.11 sqrt(g x leg length),
     about 0.3 m/s) slows the set point for a while (controller.CAUTION_*), as people do when they stagger. Both
-    seeds fell without it (at 49 s and 47 s: the sway grew over the next steps)."""
-    sim = Simulation(_scenario(1.2, 1.4, seed=seed))
+    seeds fall without it (the sway grows over the next steps). (Seeds 17 and 113 at 1.2 m/s, which fell so too,
+    no longer stagger since the push-off carries on into brisk walking: PUSH_VHAT.)"""
+    sim = Simulation(_scenario(1.15, 1.4, seed=seed))
     s = sim.run().summary
     assert s["status"] == "timeout" and not s["fell"], s["message"]
     assert sim.controller.cautions >= 1
-    assert s["mean_speed_mps"] >= 0.93 * 1.2, s["mean_speed_mps"]
+    assert s["mean_speed_mps"] >= 0.93 * 1.15, s["mean_speed_mps"]
 
 
 def test_faster_command_never_walks_slower():
@@ -193,6 +194,21 @@ def test_pushes_off_at_its_own_pace():
     keep = res.frame_time >= 3.0
     for side in "lr":
         assert _foot_pitch_deg(res, side)[keep].max() < 78.0
+
+
+def test_brisk_walk_pushes_off():
+    """Brisk walking pushes off too (controller.PUSH_VHAT up to 0.56 sqrt(g x leg length), the heel rising as high
+    as without the push-off: PUSH_HEEL_VHAT): 1.75 m asked for 1.5 m/s rolls off its toes, its ankle curve follows
+    people's (r 0.71-0.79 today; 0.41 when the foot lifted flat above 0.47 sqrt(g x leg length)), and it walks
+    faster than it did (0.880 of the command over 60 s; 0.859 then)."""
+    res = _walk(1.5)
+    s = res.summary
+    g = s["gait"]
+    assert s["status"] == "timeout" and not s["fell"], s["message"]
+    assert g["ankle_r"] >= 0.65 and g["knee_r"] >= 0.93, g
+    assert s["mean_speed_mps"] >= 0.87 * 1.5, s["mean_speed_mps"]
+    ankle = s["gait_curves_deg"]["ankle_curve_deg"]
+    assert min(ankle[28:41]) <= -10.0, ankle  # 56-80 % of the cycle: plantarflexed after toe-off
 
 
 def test_walk_result_replays_bit_for_bit():

@@ -34,7 +34,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 from .anthropometry import Body
-from .gait import StepPlan, interpolate_xy, min_jerk, step_plan, swing_keys
+from .gait import MIN_STEP_TIME_S, StepPlan, interpolate_xy, min_jerk, step_plan, swing_keys
 from .ik import Mat3, leg_ik_angles, matmul, matvec, rot_zy, transpose
 
 G = 9.81
@@ -130,8 +130,8 @@ ELBOW_BEND = math.radians(15.0)  # and the elbows a little bent (more as the arm
 SWING_ANKLE_U = (0.0, 0.2, 0.7, 0.92)
 SWING_NEUTRAL_RAD = math.radians(2.0)
 SWING_SOLE_GAP = 0.025  # m
-# Push-off, walking up to people's own pace: set points from PUSH_VHAT[0] to PUSH_VHAT[3] sqrt(g x leg length),
-# fully from [1] to [2] (1.75 m: 0.3-1.42 m/s, fully 0.6-1.33; people's own pace is about 0.42). People roll onto
+# Push-off: set points from PUSH_VHAT[0] to PUSH_VHAT[3] sqrt(g x leg length), fully from [1] to [2] (1.75 m: from
+# 0.3 m/s, fully from 0.6 up to its fastest set point, 1.53; people's own pace is about 0.42). People roll onto
 # their forefoot and plantarflex to -20 deg just after toe-off; the box foot (no toe joint) lifted flat and its
 # ankle never went below +2 deg (ankle curve r 0.43). Now the trailing heel rises higher before toe-off
 # (PUSH_HEEL_RISE instead of HEEL_RISE_MAX), and the swing starts from the foot rolled on its toe edge to
@@ -141,8 +141,8 @@ SWING_SOLE_GAP = 0.025  # m
 # then plantarflexes by up to SWING_PF more over the first SWING_PF_U of the swing (half a sine), the toes kept
 # clear of the floor and the foot's pitch under SWING_PITCH_MAX both as planned and as measured, the measured foot
 # moved on by SWING_LOOK_S at its present rates (bounded by the plan alone, the toes caught the floor: 6 of 8 walks
-# of 1.5 m at 1.3 m/s fell). Not in brisk walking (full push-off up to 0.47 made 1.5 m at 1.3 m/s fall in 7 of 8
-# walks). Until session 13 it began at 0.33 (1.0 m/s for 1.75 m, fully from 0.42): slower walks lifted the foot
+# of 1.5 m at 1.3 m/s fell). In brisk walking too since session 15 (see PUSH_HEEL_VHAT; before, the push-off faded
+# out from 0.44 to 0.47 and brisk walks lifted the foot flat: ankle r 0.41). Until session 13 it began at 0.33 (1.0 m/s for 1.75 m, fully from 0.42): slower walks lifted the foot
 # flat, ankle r 0.24-0.43 at 0.6-0.8 m/s and 0.39-0.72 at 1.0 m/s; from 0.1 (fully 0.2) they are 0.57-0.71 and
 # 0.80-0.86, knee r 0.944 -> 0.956 (median of 1.4-2.1 m x 0.6 / 0.8 / 1.0 m/s), double support 11.8 -> 20.5 %
 # (people: about 20-30 % that slowly); hip r 0.960 -> 0.912; the 1.4 m character at 0.8-0.9 m/s fell in none of 64
@@ -162,7 +162,7 @@ SWING_SOLE_GAP = 0.025  # m
 # in 10 of 40 walks (3 before); lifted 0.01 m, in 4 of 40 and at 1.1 m/s in 7; lifted 0.02 m, 5 and 0 (3 and 2
 # before); lifted 0.03 m, 2 and 2, but landing harder (the benchmark walk 2.9 -> 4.1 body weights) and over the
 # 384 walks 23 falls. Without SLAP_* 18 of 40 fell; with the pitch bound at 80 deg (as before), 22 of 40.
-PUSH_VHAT = (0.1, 0.2, 0.44, 0.47)
+PUSH_VHAT = (0.1, 0.2, 0.56, 0.59)
 PUSH_HEEL_RISE = math.radians(35.0)
 TOE_OFF_PITCH = math.radians(65.0)
 TOE_OFF_LIFT = 0.02
@@ -288,6 +288,19 @@ SPEED_MAX_FR = 0.505
 CAUTION_VY = 0.11
 CAUTION_S = 3.0
 CAUTION_SPEED = 0.7
+# Brisk walking pushes off too (PUSH_VHAT up to 0.56, fading out by 0.59 sqrt(g x leg length); before, from 0.44 to
+# 0.47), with two bounds: the trailing heel rises before toe-off only as high as without the push-off
+# (HEEL_RISE_MAX, 27.4 deg) from PUSH_HEEL_VHAT[1] up, fading from PUSH_HEEL_RISE's 35 deg over PUSH_HEEL_VHAT (of the
+# faster of the set point and the speed asked for); and the push-off fades out as the set point's own step time
+# comes down to its floor (gait.MIN_STEP_TIME_S) over its last PUSH_T_FADE s (the 1.4-1.45 m characters near their
+# fastest set point, whose steps are as quick as the gait takes them). Measured with 60 s walks (seeds 0-15 of
+# 1.4-2.1 m at 1.2-1.6 m/s, 41 cases from 0.43 sqrt(g x leg length) up; see docs/method.md, session 15): falls 6 -> 3
+# (of 656; 4 -> 1 distinct walks, the 1.4 m character at its fastest), speed medians +1-3 % (1.5 m at 1.4 m/s
+# 0.905 -> 0.919, 1.75 m at 1.6 m/s 0.807 -> 0.829), ankle r 0.41 -> 0.65-0.84, knee r 0.92 -> 0.95-0.96, hip r 0.98
+# -> 0.91-0.96. With the higher heel rise in brisk walking too, 25 of 328 walks fell (5 as it was); without the
+# step-time fade, the 1.4 m character at 1.35-1.4 m/s fell in 5 of 32 and stalled in 3 (stepping in place).
+PUSH_T_FADE = 0.01
+PUSH_HEEL_VHAT = (0.44, 0.47)
 
 
 def mix(a: float, b: float, k: float) -> float:
@@ -896,7 +909,11 @@ class WalkController:
     def _heel_rise_max(self) -> float:
         """How far the trailing heel rises before toe-off (rad, at 1.2 m/s and faster)."""
         ps = self._push
-        return HEEL_RISE_MAX if ps <= 0.0 else mix(HEEL_RISE_MAX, PUSH_HEEL_RISE, ps)
+        if ps <= 0.0:
+            return HEEL_RISE_MAX
+        v0, v1 = PUSH_HEEL_VHAT
+        hi = min(1.0, max(0.0, (v1 - max(self.speed, self._want_mps) / self.v_unit) / (v1 - v0)))
+        return mix(HEEL_RISE_MAX, PUSH_HEEL_RISE, ps * hi)
 
     def _heel_rise_pose(self, side: str, t_to_lift: float, Tds: float, flat):
         """The pose of a trailing foot ``t_to_lift`` s before it lifts: its heel rising about the toes over the
@@ -917,6 +934,9 @@ class WalkController:
         # for briskly does not push off while it speeds up either
         v_fast = max(self.speed, self._want_mps) / self.v_unit
         down = min(1.0, max(0.0, (v3 - v_fast) / (v3 - v2)))
+        if PUSH_T_FADE > 0.0:
+            t_set = step_plan(max(self.speed, self._want_mps), self.L, self.length_scale).step_time_s
+            down *= min(1.0, max(0.0, (t_set - MIN_STEP_TIME_S) / PUSH_T_FADE))
         return up * down * self.push_now
 
     def _slow_push_share(self) -> float:

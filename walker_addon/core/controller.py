@@ -470,6 +470,7 @@ class WalkController:
         # s: until then the speed set point is held to CAUTION_SPEED of the command
         self._caution_until = -1.0
         self._push = 0.0  # the push-off's share this tick (_push_share, once per tick)
+        self._t_set = (-1.0, 0.0)  # a speed and its plan's step time (_push_share)
         self._fast = self._ff = 0.0  # and the brisk-walking and angular-momentum shares (likewise)
         self.steady_s = 0.0
         self._last_cmd_speed = 0.0  # the previous tick's commanded speed
@@ -930,14 +931,16 @@ class WalkController:
         v_hat = self.speed / self.v_unit
         v0, v1, v2, v3 = PUSH_VHAT
         up = min(1.0, max(0.0, (v_hat - v0) / (v1 - v0)))
-        # fading out towards brisk walking from the faster of the set point and the speed asked for: a walk asked
-        # for briskly does not push off while it speeds up either
-        v_fast = max(self.speed, self._want_mps) / self.v_unit
-        down = min(1.0, max(0.0, (v3 - v_fast) / (v3 - v2)))
-        if PUSH_T_FADE > 0.0:
-            t_set = step_plan(max(self.speed, self._want_mps), self.L, self.length_scale).step_time_s
-            down *= min(1.0, max(0.0, (t_set - MIN_STEP_TIME_S) / PUSH_T_FADE))
-        return up * down * self.push_now
+        # fading out from the faster of the set point and the speed asked for (beyond every character's fastest set
+        # point, SPEED_MAX_FR), and as that speed's own step time comes down to its floor (PUSH_T_FADE)
+        v_want = max(self.speed, self._want_mps)
+        down = min(1.0, max(0.0, (v3 - v_want / self.v_unit) / (v3 - v2)))
+        share = up * down * self.push_now
+        if share > 0.0 and PUSH_T_FADE > 0.0:
+            if v_want != self._t_set[0]:  # steady walking: the same speed, the same step time
+                self._t_set = (v_want, step_plan(v_want, self.L, self.length_scale).step_time_s)
+            share *= min(1.0, max(0.0, (self._t_set[1] - MIN_STEP_TIME_S) / PUSH_T_FADE))
+        return share
 
     def _slow_push_share(self) -> float:
         """How much of the slow walk's harder trailing push (PUSH_OFF_SLOW) is in use (0-1): in steady straight

@@ -301,6 +301,14 @@ CAUTION_SPEED = 0.7
 # step-time fade, the 1.4 m character at 1.35-1.4 m/s fell in 5 of 32 and stalled in 3 (stepping in place).
 PUSH_T_FADE = 0.01
 PUSH_HEEL_VHAT = (0.44, 0.47)
+# The swing foot's clearance (the walker's step_height_m, m) is at least CLEARANCE_MIN_M[0], and in brisk walking (the
+# FAST_* share) CLEARANCE_MIN_M[1]: the real foot lags its plan by 2-3 cm on the way up, and lower the toes caught the
+# floor. Measured with 60 s walks at 0.6 / 1.0 / 1.3 m/s (4-16 seeds each) before the bound: 1.75 m fell in 12 of 12
+# walks at 0.03 m, 6 of 12 at 0.04, none of 24 at 0.045-0.05; 2.1 m in 11 of 12 at 0.05, none of 24 at 0.06; 1.4 m at
+# 1.3 m/s (brisk for it) in 2 of 16 at 0.06, none at 0.07; the shipped "tired" preset (0.04 m, 0.8 m/s) in 8 of 8.
+# With it, asked for 0.03 m: none of 48 (1.4 m), 24 (1.75 m), 24 (2.1 m) fell; "tired" none of 8. Walks asked for
+# 0.08 m (the default) or more are the same bit for bit.
+CLEARANCE_MIN_M = (0.07, 0.08)
 
 
 def mix(a: float, b: float, k: float) -> float:
@@ -1329,11 +1337,12 @@ class WalkController:
             lx, ly, lz, lyaw, lpitch = self._toe_pivot(self.feet[sw], mix(lpitch, th_to, self._push))
             lz += TOE_OFF_LIFT * self._push
         tgt = self.swing_target or self.feet[sw]
-        keys = swing_keys((lx, ly), (tgt.x, tgt.y), lz, self.b.ankle_height, self.clearance)
+        c = max(self.clearance, mix(CLEARANCE_MIN_M[0], CLEARANCE_MIN_M[1], self._fast))
+        keys = swing_keys((lx, ly), (tgt.x, tgt.y), lz, self.b.ankle_height, c)
         # forwards by 85 % of the swing, then straight down: the foot never scuffs the floor moving
         x, y = interpolate_xy(keys, min(1.0, u / SWING_FORWARD_END))
         uc = min(1.0, u) ** 0.7
-        z = lz + (self.b.ankle_height - lz) * min_jerk(u) + self.clearance * 4.0 * uc * (1.0 - uc)
+        z = lz + (self.b.ankle_height - lz) * min_jerk(u) + c * 4.0 * uc * (1.0 - uc)
         if u >= 1.0:
             z -= 0.005  # reach for the ground if it is late
         k = min_jerk(min(1.0, u / 0.8))

@@ -1,0 +1,44 @@
+"""Every shipped walk style walks: the walker settings of each preset in presets/walker/ (the files Blender's
+preset menu runs), simulated without Blender for 60 s straight, do not fall and keep near the speed asked.
+
+The "tired" preset (step height 0.04 m) fell in 8 of 8 seeds before the swing clearance was bounded below
+(controller.CLEARANCE_MIN_M): its toes caught the floor. The "brisk" preset asked for 15 % longer steps and walked at
+0.75-0.78 of its 1.5 m/s; at the human norm's step length it walks at 0.88."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from walker_addon.core.scenario import parse_scenario
+from walker_addon.core.simulation import Simulation
+
+PRESETS = Path(__file__).resolve().parents[2] / "presets" / "walker"
+_LINE = re.compile(r"^walker\.(\w+) = ([-0-9.eE]+)$")
+
+
+def preset_walker(path: Path) -> dict[str, float]:
+    """The ``walker.<name> = <number>`` assignments of a preset file."""
+    out = {}
+    for line in path.read_text().splitlines():
+        m = _LINE.match(line.strip())
+        if m:
+            out[m.group(1)] = float(m.group(2))
+    return out
+
+
+def test_presets_are_found():
+    assert {p.stem for p in PRESETS.glob("*.py")} >= {"casual", "brisk", "slow", "tired", "child"}
+    assert preset_walker(PRESETS / "tired.py")["step_height_m"] == pytest.approx(0.04)
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in PRESETS.glob("*.py")))
+def test_shipped_preset_walks(name):
+    walker = preset_walker(PRESETS / f"{name}.py")
+    s = Simulation(parse_scenario({"version": 1, "walker": walker, "max_time_s": 60.0})).run().summary
+    assert s["status"] == "timeout" and not s["fell"], (name, s["message"])
+    # brisk walking is walked slower than asked (see docs/method.md); every other preset within 5 %
+    floor = 0.85 if walker["speed_mps"] > 1.3 else 0.95
+    assert s["mean_speed_mps"] >= floor * walker["speed_mps"], (name, s["mean_speed_mps"])

@@ -198,7 +198,7 @@ def test_pushes_off_at_its_own_pace():
 
 def test_brisk_walk_pushes_off():
     """Brisk walking pushes off too (controller.PUSH_VHAT up to 0.56 sqrt(g x leg length), the heel rising as high
-    as without the push-off: PUSH_HEEL_VHAT): 1.75 m asked for 1.5 m/s rolls off its toes, its ankle curve follows
+    as without the push-off: PUSH_BRISK_VHAT): 1.75 m asked for 1.5 m/s rolls off its toes, its ankle curve follows
     people's (r 0.71-0.79 today; 0.41 when the foot lifted flat above 0.47 sqrt(g x leg length)), and it walks
     faster than it did (0.880 of the command over 60 s; 0.859 then)."""
     res = _walk(1.5)

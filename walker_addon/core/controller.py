@@ -141,7 +141,7 @@ SWING_SOLE_GAP = 0.025  # m
 # then plantarflexes by up to SWING_PF more over the first SWING_PF_U of the swing (half a sine), the toes kept
 # clear of the floor and the foot's pitch under SWING_PITCH_MAX both as planned and as measured, the measured foot
 # moved on by SWING_LOOK_S at its present rates (bounded by the plan alone, the toes caught the floor: 6 of 8 walks
-# of 1.5 m at 1.3 m/s fell). In brisk walking too since session 15 (see PUSH_HEEL_VHAT; before, the push-off faded
+# of 1.5 m at 1.3 m/s fell). In brisk walking too since session 15 (see PUSH_BRISK_VHAT; before, the push-off faded
 # out from 0.44 to 0.47 and brisk walks lifted the foot flat: ankle r 0.41). Until session 13 it began at 0.33 (1.0 m/s for 1.75 m, fully from 0.42): slower walks lifted the foot
 # flat, ankle r 0.24-0.43 at 0.6-0.8 m/s and 0.39-0.72 at 1.0 m/s; from 0.1 (fully 0.2) they are 0.57-0.71 and
 # 0.80-0.86, knee r 0.944 -> 0.956 (median of 1.4-2.1 m x 0.6 / 0.8 / 1.0 m/s), double support 11.8 -> 20.5 %
@@ -290,17 +290,19 @@ CAUTION_S = 3.0
 CAUTION_SPEED = 0.7
 # Brisk walking pushes off too (PUSH_VHAT up to 0.56, fading out by 0.59 sqrt(g x leg length); before, from 0.44 to
 # 0.47), with two bounds: the trailing heel rises before toe-off only as high as without the push-off
-# (HEEL_RISE_MAX, 27.4 deg) from PUSH_HEEL_VHAT[1] up, fading from PUSH_HEEL_RISE's 35 deg over PUSH_HEEL_VHAT (of the
-# faster of the set point and the speed asked for); and the push-off fades out as the set point's own step time
-# comes down to its floor (gait.MIN_STEP_TIME_S) over its last PUSH_T_FADE s (the 1.4-1.45 m characters near their
-# fastest set point, whose steps are as quick as the gait takes them). Measured with 60 s walks (seeds 0-15 of
+# (HEEL_RISE_MAX, 27.4 deg) from PUSH_BRISK_VHAT[1] up, fading from PUSH_HEEL_RISE's 35 deg over PUSH_BRISK_VHAT (of the
+# faster of the set point and the speed asked for); and, from there up too, the push-off fades out as the set point's
+# own step time comes down to its floor (gait.MIN_STEP_TIME_S) over its last PUSH_T_FADE s (the 1.4-1.45 m characters
+# near their fastest set point, whose steps are as quick as the gait takes them). Not below PUSH_BRISK_VHAT: at 1.3 m/s
+# (1.75 m) short steps asked for (step_length_scale 0.7-0.8) are at the floor too, and without their push-off they
+# fell in 4 of 16 walks (none with it). Measured with 60 s walks (seeds 0-15 of
 # 1.4-2.1 m at 1.2-1.6 m/s, 41 cases from 0.43 sqrt(g x leg length) up; see docs/method.md, session 15): falls 6 -> 3
 # (of 656; 4 -> 1 distinct walks, the 1.4 m character at its fastest), speed medians +1-3 % (1.5 m at 1.4 m/s
 # 0.905 -> 0.919, 1.75 m at 1.6 m/s 0.807 -> 0.829), ankle r 0.41 -> 0.65-0.84, knee r 0.92 -> 0.95-0.96, hip r 0.98
 # -> 0.91-0.96. With the higher heel rise in brisk walking too, 25 of 328 walks fell (5 as it was); without the
 # step-time fade, the 1.4 m character at 1.35-1.4 m/s fell in 5 of 32 and stalled in 3 (stepping in place).
 PUSH_T_FADE = 0.01
-PUSH_HEEL_VHAT = (0.44, 0.47)
+PUSH_BRISK_VHAT = (0.44, 0.47)
 # The swing foot's clearance (the walker's step_height_m, m) is at least CLEARANCE_MIN_M[0], and in brisk walking (the
 # FAST_* share) CLEARANCE_MIN_M[1]: the real foot lags its plan by 2-3 cm on the way up, and lower the toes caught the
 # floor. Measured with 60 s walks at 0.6 / 1.0 / 1.3 m/s (4-16 seeds each) before the bound: 1.75 m fell in 12 of 12
@@ -920,9 +922,13 @@ class WalkController:
         ps = self._push
         if ps <= 0.0:
             return HEEL_RISE_MAX
-        v0, v1 = PUSH_HEEL_VHAT
-        hi = min(1.0, max(0.0, (v1 - max(self.speed, self._want_mps) / self.v_unit) / (v1 - v0)))
-        return mix(HEEL_RISE_MAX, PUSH_HEEL_RISE, ps * hi)
+        return mix(HEEL_RISE_MAX, PUSH_HEEL_RISE, ps * self._below_brisk())
+
+    def _below_brisk(self) -> float:
+        """1 below PUSH_BRISK_VHAT (of the faster of the set point and the speed asked for), 0 above it, and a
+        ramp over it: how much of the push-off is walked as at people's own pace, not as in brisk walking."""
+        v0, v1 = PUSH_BRISK_VHAT
+        return min(1.0, max(0.0, (v1 - max(self.speed, self._want_mps) / self.v_unit) / (v1 - v0)))
 
     def _heel_rise_pose(self, side: str, t_to_lift: float, Tds: float, flat):
         """The pose of a trailing foot ``t_to_lift`` s before it lifts: its heel rising about the toes over the
@@ -947,7 +953,12 @@ class WalkController:
         if share > 0.0 and PUSH_T_FADE > 0.0:
             if v_want != self._t_set[0]:  # steady walking: the same speed, the same step time
                 self._t_set = (v_want, step_plan(v_want, self.L, self.length_scale).step_time_s)
-            share *= min(1.0, max(0.0, (self._t_set[1] - MIN_STEP_TIME_S) / PUSH_T_FADE))
+            fade = min(1.0, max(0.0, (self._t_set[1] - MIN_STEP_TIME_S) / PUSH_T_FADE))
+            # in brisk walking only: short steps asked for at people's own pace keep their push-off
+            if fade < 1.0:
+                below = self._below_brisk()
+                if below < 1.0:
+                    share *= fade if below <= 0.0 else mix(fade, 1.0, below)
         return share
 
     def _slow_push_share(self) -> float:

@@ -95,6 +95,22 @@ def test_small_brisk_walker_slows_down_when_it_staggers(seed):
     assert s["mean_speed_mps"] >= 0.93 * 1.15, s["mean_speed_mps"]
 
 
+@pytest.mark.parametrize(("speed", "seed"), [(0.9, 2), (1.0, 0)])
+def test_small_woman_walks_on_her_shorter_sole(speed, seed):
+    """The 1.4 m woman (45 kg): de Leva's female foot is shorter, and the planned roll of the centre of pressure
+    ended beyond where her sole lets it go (controller.COP_TOE); the plan is now held to her sole. Both walks fell
+    before (1.4-1.45 m women fell in 6 of 32 walks at 0.8-1.1 m/s, none now)."""
+    doc = {
+        "version": 1,
+        "seed": seed,
+        "walker": {"speed_mps": speed, "height_m": 1.4, "mass_kg": 45.0, "sex": "female"},
+        "max_time_s": 60.0,
+    }
+    s = Simulation(parse_scenario(doc)).run().summary
+    assert s["status"] == "timeout" and not s["fell"], s["message"]
+    assert s["mean_speed_mps"] >= 0.85 * speed, s["mean_speed_mps"]
+
+
 def test_faster_command_never_walks_slower():
     """A command beyond what the gait walks is walked at the gait's fastest (controller.SPEED_MAX_FR): the 1.5 m
     character asked for 1.6 m/s walks as fast as asked for 1.4 m/s (30 s walks: 1.25 m/s at 1.4; at 1.6 it made 1.10

@@ -130,38 +130,37 @@ ELBOW_BEND = math.radians(15.0)  # and the elbows a little bent (more as the arm
 SWING_ANKLE_U = (0.0, 0.2, 0.7, 0.92)
 SWING_NEUTRAL_RAD = math.radians(2.0)
 SWING_SOLE_GAP = 0.025  # m
-# Push-off: set points from PUSH_VHAT[0] to PUSH_VHAT[3] sqrt(g x leg length), fully from [1] to [2] (1.75 m: from
-# 0.3 m/s, fully from 0.6 up to its fastest set point, 1.53; people's own pace is about 0.42). People roll onto
-# their forefoot and plantarflex to -20 deg just after toe-off; the box foot (no toe joint) lifted flat and its
-# ankle never went below +2 deg (ankle curve r 0.43). Now the trailing heel rises higher before toe-off
-# (PUSH_HEEL_RISE instead of HEEL_RISE_MAX), and the swing starts from the foot rolled on its toe edge to
-# TOE_OFF_PITCH and lifted TOE_OFF_LIFT (both mixed in with the push-off's share); once the foot is off the floor,
-# over the first SWING_ANKLE_FAST_U of the swing, the swing ankle's servo is damped with SWING_ANKLE_TV instead of
-# its 0.04 s, so that the ankle plantarflexes as the foot leaves the floor, not 30-60 ms after; the swing ankle
-# then plantarflexes by up to SWING_PF more over the first SWING_PF_U of the swing (half a sine), the toes kept
-# clear of the floor and the foot's pitch under SWING_PITCH_MAX both as planned and as measured, the measured foot
-# moved on by SWING_LOOK_S at its present rates (bounded by the plan alone, the toes caught the floor: 6 of 8 walks
-# of 1.5 m at 1.3 m/s fell). In brisk walking too since session 15 (see PUSH_BRISK_VHAT; before, the push-off faded
-# out from 0.44 to 0.47 and brisk walks lifted the foot flat: ankle r 0.41). Until session 13 it began at 0.33 (1.0 m/s for 1.75 m, fully from 0.42): slower walks lifted the foot
-# flat, ankle r 0.24-0.43 at 0.6-0.8 m/s and 0.39-0.72 at 1.0 m/s; from 0.1 (fully 0.2) they are 0.57-0.71 and
-# 0.80-0.86, knee r 0.944 -> 0.956 (median of 1.4-2.1 m x 0.6 / 0.8 / 1.0 m/s), double support 11.8 -> 20.5 %
-# (people: about 20-30 % that slowly); hip r 0.960 -> 0.912; the 1.4 m character at 0.8-0.9 m/s fell in none of 64
-# walks (3 before), at 1.0-1.1 m/s in none of 192 (2 before). The pitch bound is people's: their rear foot reaches
+# Push-off: set points from PUSH_VHAT[0] to PUSH_VHAT[3] sqrt(g x leg length), fully from [1] to [2] (1.75 m: from 0.3
+# m/s, fully from 0.6 up to its fastest set point, 1.53; people's own pace is about 0.42). People roll onto their
+# forefoot and plantarflex to -20 deg just after toe-off; the box foot (no toe joint) lifted flat and its ankle never
+# went below +2 deg (ankle curve r 0.43). Now the trailing heel rises higher before toe-off (PUSH_HEEL_RISE instead of
+# HEEL_RISE_MAX), and the swing starts from the foot rolled on its toe edge to TOE_OFF_PITCH and lifted TOE_OFF_LIFT
+# (both mixed in with the push-off's share); once the foot is off the floor, over the first SWING_ANKLE_FAST_U of the
+# swing, the swing ankle's servo is damped with SWING_ANKLE_TV instead of its 0.04 s, so that the ankle plantarflexes
+# as the foot leaves the floor, not 30-60 ms after; the swing ankle then plantarflexes by up to SWING_PF more over the
+# first SWING_PF_U of the swing (half a sine), the toes kept clear of the floor and the foot's pitch under
+# SWING_PITCH_MAX both as planned and as measured, the measured foot moved on by SWING_LOOK_S at its present rates
+# (bounded by the plan alone, the toes caught the floor: 6 of 8 walks of 1.5 m at 1.3 m/s fell). In brisk walking too
+# since session 15 (see PUSH_BRISK_VHAT; before, the push-off faded out from 0.44 to 0.47 and brisk walks lifted the
+# foot flat: ankle r 0.41). Until session 13 it began at 0.33 (1.0 m/s for 1.75 m, fully from 0.42): slower walks
+# lifted the foot flat, ankle r 0.24-0.43 at 0.6-0.8 m/s and 0.39-0.72 at 1.0 m/s; from 0.1 (fully 0.2) they are
+# 0.57-0.71 and 0.80-0.86, knee r 0.944 -> 0.956 (median of 1.4-2.1 m x 0.6 / 0.8 / 1.0 m/s), double support 11.8 ->
+# 20.5 % (people: about 20-30 % that slowly); hip r 0.960 -> 0.912; the 1.4 m character at 0.8-0.9 m/s fell in none of
+# 64 walks (3 before), at 1.0-1.1 m/s in none of 192 (2 before). The pitch bound is people's: their rear foot reaches
 # ~72 deg toes down at 62-64 % of the cycle (the shank ~52 deg behind the vertical, knee less hip flexion, plus ~20
 # deg of plantarflexion). Before (to 42f3e63) the plan rolled the foot over the first 6 % of the swing, lifting it
-# 0.01 m, with the ankle's torque held to 1.2 N*m/kg: the ankle stayed at +24 deg until 30 ms after lift-off and reached
-# -13 deg only at 68 % of the cycle (people: -14 at 60 %); a 4 % later curve costs r 0.1. Measured against that
-# (60 s walks; medians; docs/method.md has the tables):
-# - 1.75 m at 1.3 m/s: ankle r 0.71-0.76 (seeds 0-3, 6-8) -> 0.82-0.84 (seeds 0-9), hip 0.96 -> 0.93, knee 0.97 ->
-#   0.96, landings (median peak) 2.91-2.96 body weights (seeds 0-3) -> 2.93-3.09 (seeds 0-9);
-# - 1.4-2.1 m at 1.1-1.4 m/s, 4 seeds each (96 walks): ankle r 0.704 -> 0.771, falls 1 -> 1;
-# - the 1.4 m character at 1.0-1.25 m/s (seeds 0-23 and 100-139): falls 22 -> 19 of 384; 1.5 m at 1.15-1.3 m/s
-#   (seeds 24-71): none of 192 either way; sideways pushes (benchmarks.push_grid at 1.0 / 1.2 / 1.3 m/s, 9 / 12 /
-#   15 s): 138 -> 141 of 216 survived; the navigation suite (7 seeds) 375/378 as before.
-# Damped less while the toe still touches the floor (the roll pushed harder), the 1.4 m character at 1.2 m/s fell
-# in 10 of 40 walks (3 before); lifted 0.01 m, in 4 of 40 and at 1.1 m/s in 7; lifted 0.02 m, 5 and 0 (3 and 2
-# before); lifted 0.03 m, 2 and 2, but landing harder (the benchmark walk 2.9 -> 4.1 body weights) and over the
-# 384 walks 23 falls. Without SLAP_* 18 of 40 fell; with the pitch bound at 80 deg (as before), 22 of 40.
+# 0.01 m, with the ankle's torque held to 1.2 N*m/kg: the ankle stayed at +24 deg until 30 ms after lift-off and
+# reached -13 deg only at 68 % of the cycle (people: -14 at 60 %); a 4 % later curve costs r 0.1. Measured against
+# that (60 s walks; medians; docs/method.md has the tables): - 1.75 m at 1.3 m/s: ankle r 0.71-0.76 (seeds 0-3, 6-8)
+# -> 0.82-0.84 (seeds 0-9), hip 0.96 -> 0.93, knee 0.97 -> 0.96, landings (median peak) 2.91-2.96 body weights (seeds
+# 0-3) -> 2.93-3.09 (seeds 0-9); - 1.4-2.1 m at 1.1-1.4 m/s, 4 seeds each (96 walks): ankle r 0.704 -> 0.771, falls 1
+# -> 1; - the 1.4 m character at 1.0-1.25 m/s (seeds 0-23 and 100-139): falls 22 -> 19 of 384; 1.5 m at 1.15-1.3 m/s
+# (seeds 24-71): none of 192 either way; sideways pushes (benchmarks.push_grid at 1.0 / 1.2 / 1.3 m/s, 9 / 12 / 15 s):
+# 138 -> 141 of 216 survived; the navigation suite (7 seeds) 375/378 as before. Damped less while the toe still
+# touches the floor (the roll pushed harder), the 1.4 m character at 1.2 m/s fell in 10 of 40 walks (3 before); lifted
+# 0.01 m, in 4 of 40 and at 1.1 m/s in 7; lifted 0.02 m, 5 and 0 (3 and 2 before); lifted 0.03 m, 2 and 2, but landing
+# harder (the benchmark walk 2.9 -> 4.1 body weights) and over the 384 walks 23 falls. Without SLAP_* 18 of 40 fell;
+# with the pitch bound at 80 deg (as before), 22 of 40.
 PUSH_VHAT = (0.1, 0.2, 0.56, 0.59)
 PUSH_HEEL_RISE = math.radians(35.0)
 TOE_OFF_PITCH = math.radians(65.0)
@@ -295,8 +294,8 @@ CAUTION_SPEED = 0.7
 # own step time comes down to its floor (gait.MIN_STEP_TIME_S) over its last PUSH_T_FADE s (the 1.4-1.45 m characters
 # near their fastest set point, whose steps are as quick as the gait takes them). Not below PUSH_BRISK_VHAT: at 1.3 m/s
 # (1.75 m) short steps asked for (step_length_scale 0.7-0.8) are at the floor too, and without their push-off they
-# fell in 4 of 16 walks (none with it). Measured with 60 s walks (seeds 0-15 of
-# 1.4-2.1 m at 1.2-1.6 m/s, 41 cases from 0.43 sqrt(g x leg length) up; see docs/method.md, session 15): falls 6 -> 3
+# fell in 4 of 16 walks (none with it). Measured with 60 s walks (seeds 0-15 of 1.4-2.1 m at 1.2-1.6 m/s, 41
+# cases from 0.43 sqrt(g x leg length) up; see docs/method.md, session 15): falls 6 -> 3
 # (of 656; 4 -> 1 distinct walks, the 1.4 m character at its fastest), speed medians +1-3 % (1.5 m at 1.4 m/s
 # 0.905 -> 0.919, 1.75 m at 1.6 m/s 0.807 -> 0.829), ankle r 0.41 -> 0.65-0.84, knee r 0.92 -> 0.95-0.96, hip r 0.98
 # -> 0.91-0.96. With the higher heel rise in brisk walking too, 25 of 328 walks fell (5 as it was); without the
@@ -434,9 +433,9 @@ class WalkController:
         )
         # the planned roll ends at COP_TOE, or at the furthest the centre of pressure may go on a shorter sole (the
         # 1.4-1.5 m women's: de Leva's female feet are shorter): a plan beyond it was walked short of it, every step.
-        # Measured with 60 s walks, 4 seeds each at 0.8 / 0.9 / 1.0 / 1.1 m/s: the 1.4 m woman (45 kg) fell in 4 of 16
-        # and walked at 0.88-0.96 of the command; now none, 0.90-0.98. 1.45 m (47 kg): 2 of 16, now none. Every man's sole
-        # and the women's from about 1.52 m reach COP_TOE: the same walks bit for bit.
+        # Measured with 60 s walks, 4 seeds each at 0.8 / 0.9 / 1.0 / 1.1 m/s: the 1.4 m woman (45 kg) fell in 4 of
+        # 16 and walked at 0.88-0.96 of the command; now none, 0.90-0.98. 1.45 m (47 kg): 2 of 16, now none. Every
+        # man's sole and the women's from about 1.52 m reach COP_TOE: the same walks bit for bit.
         self._cop_toe = min(COP_TOE, self._cop_box[1])
         self.clearance = style.step_height_m
         self._foot_prev: dict[str, tuple[float, float, float, float]] = {}  # swing foot at the last tick

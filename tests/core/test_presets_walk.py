@@ -42,3 +42,18 @@ def test_shipped_preset_walks(name):
     # brisk walking is walked slower than asked (see docs/method.md); every other preset within 5 %
     floor = 0.85 if walker["speed_mps"] > 1.3 else 0.95
     assert s["mean_speed_mps"] >= floor * walker["speed_mps"], (name, s["mean_speed_mps"])
+
+
+@pytest.mark.parametrize("height", [1.4, 2.1])
+def test_low_step_height_is_walked_clear_of_the_floor(height):
+    """A step height under the gait's floor (0.03 m asked; CLEARANCE_MIN_M) is walked at the floor: before, the toes
+    caught the floor and 1.75-2.1 m characters fell in every walk at 0.03 m (2.1 m at 0.05 m too)."""
+    walker = {
+        "speed_mps": 1.0,
+        "height_m": height,
+        "mass_kg": 70.0 * (height / 1.75) ** 2,
+        "step_height_m": 0.03,
+    }
+    s = Simulation(parse_scenario({"version": 1, "walker": walker, "max_time_s": 30.0})).run().summary
+    assert s["status"] == "timeout" and not s["fell"], s["message"]
+    assert s["mean_speed_mps"] >= 0.9, s["mean_speed_mps"]

@@ -55,7 +55,12 @@ TURN_CLOSE = math.radians(28.0)
 # on the spot: the heading set point runs at most this long a turn (at the commanded rate) ahead of the feet
 # (no further than the navigator still wants to turn: its rate falls with the heading error)
 TURN_LEAD_S = 0.4
-TURN_STEP_TIME = 1.15  # on the spot: steps this much slower than stepping in place (time to swing the trunk)
+# on the spot: steps this much slower than stepping in place (time to swing the trunk). 1.15 until session 15: small
+# women fell after turning 120-160 deg towards a goal (5 m away at 7 bearings, 1.2 m/s): 1.45-1.5 m in 16 of 21
+# walks (1.5 m seed 0, 1.45 m seeds 0 and 1), men of 1.4 m in 2 of 14; with 1.4, 2 of 21 and none of 14 (the 1.4 m
+# woman none of 7), and 1.75 / 2.1 m men and 1.75 m women reach every such goal either way (42 walks). The
+# navigation suite (7 seeds): 374 -> 373/378, other walks missed (wall_3@2 fell, random_6@3 no longer does).
+TURN_STEP_TIME = 1.4
 SOLE_GAP = 0.02  # m: the soles of a footstep and the stance foot are kept this far apart
 STEP_GROWTH = 0.3  # leg lengths: how much longer each step may be than the last, starting
 SWING_FORWARD_END = 0.934  # share of the swing by which the foot has come forwards

@@ -965,11 +965,10 @@ class WalkController:
             if v_want != self._t_set[0]:  # steady walking: the same speed, the same step time
                 self._t_set = (v_want, step_plan(v_want, self.L, self.length_scale).step_time_s)
             fade = min(1.0, max(0.0, (self._t_set[1] - MIN_STEP_TIME_S) / PUSH_T_FADE))
-            # in brisk walking only: short steps asked for at people's own pace keep their push-off
-            if fade < 1.0:
-                below = self._below_brisk()
-                if below < 1.0:
-                    share *= fade if below <= 0.0 else mix(fade, 1.0, below)
+            # in brisk walking only: short steps asked for at people's own pace keep their push-off (and walk
+            # exactly as before: the test on ``below`` skips mix(fade, 1, 1), which need not round to 1)
+            if fade < 1.0 and (below := self._below_brisk()) < 1.0:
+                share *= mix(fade, 1.0, below)
         return share
 
     def _slow_push_share(self) -> float:

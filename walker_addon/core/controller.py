@@ -156,16 +156,17 @@ SWING_SOLE_GAP = 0.025  # m
 # deg of plantarflexion). Before (to 42f3e63) the plan rolled the foot over the first 6 % of the swing, lifting it
 # 0.01 m, with the ankle's torque held to 1.2 N*m/kg: the ankle stayed at +24 deg until 30 ms after lift-off and
 # reached -13 deg only at 68 % of the cycle (people: -14 at 60 %); a 4 % later curve costs r 0.1. Measured against
-# that (60 s walks; medians; docs/method.md has the tables): - 1.75 m at 1.3 m/s: ankle r 0.71-0.76 (seeds 0-3, 6-8)
-# -> 0.82-0.84 (seeds 0-9), hip 0.96 -> 0.93, knee 0.97 -> 0.96, landings (median peak) 2.91-2.96 body weights (seeds
-# 0-3) -> 2.93-3.09 (seeds 0-9); - 1.4-2.1 m at 1.1-1.4 m/s, 4 seeds each (96 walks): ankle r 0.704 -> 0.771, falls 1
-# -> 1; - the 1.4 m character at 1.0-1.25 m/s (seeds 0-23 and 100-139): falls 22 -> 19 of 384; 1.5 m at 1.15-1.3 m/s
-# (seeds 24-71): none of 192 either way; sideways pushes (benchmarks.push_grid at 1.0 / 1.2 / 1.3 m/s, 9 / 12 / 15 s):
-# 138 -> 141 of 216 survived; the navigation suite (7 seeds) 375/378 as before. Damped less while the toe still
-# touches the floor (the roll pushed harder), the 1.4 m character at 1.2 m/s fell in 10 of 40 walks (3 before); lifted
-# 0.01 m, in 4 of 40 and at 1.1 m/s in 7; lifted 0.02 m, 5 and 0 (3 and 2 before); lifted 0.03 m, 2 and 2, but landing
-# harder (the benchmark walk 2.9 -> 4.1 body weights) and over the 384 walks 23 falls. Without SLAP_* 18 of 40 fell;
-# with the pitch bound at 80 deg (as before), 22 of 40.
+# that (60 s walks; medians; docs/method.md has the tables):
+# - 1.75 m at 1.3 m/s: ankle r 0.71-0.76 (seeds 0-3, 6-8) -> 0.82-0.84 (seeds 0-9), hip 0.96 -> 0.93, knee 0.97 ->
+#   0.96, landings (median peak) 2.91-2.96 body weights (seeds 0-3) -> 2.93-3.09 (seeds 0-9);
+# - 1.4-2.1 m at 1.1-1.4 m/s, 4 seeds each (96 walks): ankle r 0.704 -> 0.771, falls 1 -> 1;
+# - the 1.4 m character at 1.0-1.25 m/s (seeds 0-23 and 100-139): falls 22 -> 19 of 384; 1.5 m at 1.15-1.3 m/s
+#   (seeds 24-71): none of 192 either way; sideways pushes (benchmarks.push_grid at 1.0 / 1.2 / 1.3 m/s, 9 / 12 /
+#   15 s): 138 -> 141 of 216 survived; the navigation suite (7 seeds) 375/378 as before.
+# Damped less while the toe still touches the floor (the roll pushed harder), the 1.4 m character at 1.2 m/s fell
+# in 10 of 40 walks (3 before); lifted 0.01 m, in 4 of 40 and at 1.1 m/s in 7; lifted 0.02 m, 5 and 0 (3 and 2
+# before); lifted 0.03 m, 2 and 2, but landing harder (the benchmark walk 2.9 -> 4.1 body weights) and over the
+# 384 walks 23 falls. Without SLAP_* 18 of 40 fell; with the pitch bound at 80 deg (as before), 22 of 40.
 PUSH_VHAT = (0.1, 0.2, 0.56, 0.59)
 PUSH_HEEL_RISE = math.radians(35.0)
 TOE_OFF_PITCH = math.radians(65.0)

@@ -82,12 +82,13 @@ def test_small_character_is_not_thrown_up_by_its_landings(seed):
     assert abs(s["mean_speed_mps"] - 0.9) <= 0.05 * 0.9, s["mean_speed_mps"]
 
 
-@pytest.mark.parametrize("seed", [11, 19])
+@pytest.mark.parametrize("seed", [11, 12])
 def test_small_brisk_walker_slows_down_when_it_staggers(seed):
     """The 1.4 m character at 1.15 m/s: a landing that throws the body sideways (over 0.11 sqrt(g x leg length),
-    about 0.3 m/s) slows the set point for a while (controller.CAUTION_*), as people do when they stagger. Both
-    seeds fall without it (the sway grows over the next steps). (Seeds 17 and 113 at 1.2 m/s, which fell so too,
-    no longer stagger since the push-off carries on into brisk walking: PUSH_VHAT.)"""
+    about 0.3 m/s) slows the set point for a while (controller.CAUTION_*), as people do when they stagger. Seed 11
+    fell without it until his sole's sideways margin was narrowed (controller.SOLE_MARGIN_LAT_FR); both seeds still
+    stagger and slow down. (Seeds 17 and 113 at 1.2 m/s, which fell so too, no longer stagger since the push-off
+    carries on into brisk walking: PUSH_VHAT; seed 19 at 1.15 m/s no longer staggers since SOLE_MARGIN_LAT_FR.)"""
     sim = Simulation(_scenario(1.15, 1.4, seed=seed))
     s = sim.run().summary
     assert s["status"] == "timeout" and not s["fell"], s["message"]
@@ -109,6 +110,23 @@ def test_small_woman_walks_on_her_shorter_sole(speed, seed):
     s = Simulation(parse_scenario(doc)).run().summary
     assert s["status"] == "timeout" and not s["fell"], s["message"]
     assert s["mean_speed_mps"] >= 0.85 * speed, s["mean_speed_mps"]
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_heavy_small_woman_keeps_her_sideways_balance(seed):
+    """The 1.4 m woman at 80 kg, 1.0 m/s: her sole is 70 mm wide, and 20 mm kept inside each edge left the centre of
+    pressure 15 mm either side of the ankle; the sideways sway grew over a few steps until she fell (4 of seeds 0-7 at
+    this speed, both of these). On soles narrower than 98 mm the margin is now 0.41 of the half-width
+    (controller.SOLE_MARGIN_LAT_FR): 21 mm either side, and none of seeds 0-7 falls."""
+    doc = {
+        "version": 1,
+        "seed": seed,
+        "walker": {"speed_mps": 1.0, "height_m": 1.4, "mass_kg": 80.0, "sex": "female"},
+        "max_time_s": 60.0,
+    }
+    s = Simulation(parse_scenario(doc)).run().summary
+    assert s["status"] == "timeout" and not s["fell"], s["message"]
+    assert s["mean_speed_mps"] >= 0.9, s["mean_speed_mps"]
 
 
 def test_faster_command_never_walks_slower():

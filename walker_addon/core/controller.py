@@ -44,6 +44,16 @@ COP_FORWARD = 0.035  # m ahead of the ankle: the sole's centre of pressure stand
 COP_HEEL = 0.016  # m from the ankle: centre of pressure at the start of stance (heel)
 COP_TOE = 0.103  # and at its end (ball of the foot)
 SOLE_MARGIN = 0.02  # m kept inside the sole's edges when moving the centre of pressure
+# ... but sideways at most this share of the sole's half-width: on soles narrower than 98 mm (men under 1.74 m, women
+# under 1.96 m: de Leva's female feet are narrower) 20 mm either side left little to balance with (the 1.4 m
+# woman's 70 mm sole: 15 mm either side of the ankle, now 21 mm). Measured with 60 s walks (seeds 0-7 unless said):
+# women of 1.4-1.45 m at 80 / 100 / 120 kg at 0.8-1.1 m/s fell in 30 of 192 walks (the sideways sway grew over a few
+# steps), now 5, and walked at a median 0.95 -> 0.986 of the command; women of 1.4-1.75 m at 45-62 kg at 0.6-1.3 m/s
+# (seeds 0-5) 2 -> 0 of 96; men of 1.4-1.6 m at 100-120 kg at 0.8-1.2 m/s (seeds 0-5) 4 -> 2 of 72; men of 1.4-1.7 m
+# at 0.6-1.5 m/s, 96 walks: no falls before or after, the same speeds; the 1.4 m man at 1.0-1.25 m/s, seeds 100-123:
+# 0 -> 1 of 144 (at 1.25 m/s, his fastest); goals 5 m away at 100-160 deg (seeds 0-1): the 1.45 m woman fell in 2 of
+# 14, now none. Soles from 98 mm wide (the 1.75 m man's and wider) keep 20 mm: those walks are the same bit for bit.
+SOLE_MARGIN_LAT_FR = 0.41
 MAX_TURN_PER_STEP = math.radians(40.0)
 # Turning on the spot (step turns, as people do them): the inner foot opens (toes out, a V with the other foot)
 # by up to TURN_OPEN, the outer foot then closes by up to TURN_CLOSE (toes a little in); each foot so turns
@@ -435,7 +445,7 @@ class WalkController:
         self._cop_box = (
             body.heel_behind_ankle - SOLE_MARGIN,
             body.foot_length - body.heel_behind_ankle - SOLE_MARGIN - 0.03,
-            0.5 * body.foot_width - SOLE_MARGIN,
+            0.5 * body.foot_width - min(SOLE_MARGIN, SOLE_MARGIN_LAT_FR * 0.5 * body.foot_width),
         )
         # the planned roll ends at COP_TOE, or at the furthest the centre of pressure may go on a shorter sole (the
         # 1.4-1.5 m women's: de Leva's female feet are shorter): a plan beyond it was walked short of it, every step.

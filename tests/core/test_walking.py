@@ -129,6 +129,23 @@ def test_heavy_small_woman_keeps_her_sideways_balance(seed):
     assert s["mean_speed_mps"] >= 0.9, s["mean_speed_mps"]
 
 
+@pytest.mark.parametrize("seed", [2, 7])
+def test_heavy_short_man_walks_briskly(seed):
+    """The 1.4 m man at 100 kg, 1.2 m/s (brisk for him): with servos as stiff as his whole weight asks but torque
+    limits that stop growing at 90 kg, his hips and knees sat at their limits twice as often as a 45 kg walker's and
+    he fell (3 of seeds 0-7, both of these, sideways and then backwards). The servo gains now stop growing at 90 kg
+    too (character.STRENGTH_MASS_KG): none of seeds 0-7 falls."""
+    doc = {
+        "version": 1,
+        "seed": seed,
+        "walker": {"speed_mps": 1.2, "height_m": 1.4, "mass_kg": 100.0, "sex": "male"},
+        "max_time_s": 60.0,
+    }
+    s = Simulation(parse_scenario(doc)).run().summary
+    assert s["status"] == "timeout" and not s["fell"], s["message"]
+    assert s["mean_speed_mps"] >= 0.9 * 1.2, s["mean_speed_mps"]
+
+
 def test_faster_command_never_walks_slower():
     """A command beyond what the gait walks is walked at the gait's fastest (controller.SPEED_MAX_FR): the 1.5 m
     character asked for 1.6 m/s walks as fast as asked for 1.4 m/s (30 s walks: 1.25 m/s at 1.4; at 1.6 it made 1.10

@@ -73,7 +73,9 @@ RANGES_DEG = {
     "shoulder_yaw": (-80.0, 80.0),
     "elbow": (0.0, 145.0),
 }
-# Peak torques (N*m) of a strong adult; the walker gets a share that grows with its mass (see torque_limits).
+# Peak torques (N*m) of a strong adult; the walker gets a share that grows with its mass up to STRENGTH_MASS_KG (see
+# torque_limits).
+STRENGTH_MASS_KG = 90.0
 MAX_TORQUE_NM = {
     "hip": 250.0,
     "knee": 250.0,
@@ -114,8 +116,8 @@ def _axis(name: str) -> tuple[float, float, float]:
 
 
 def torque_limits(mass_kg: float) -> dict[str, float]:
-    """Torque limit per joint group: the strong-adult figure times min(1, mass / 90 kg)."""
-    share = min(1.0, mass_kg / 90.0)
+    """Torque limit per joint group: the strong-adult figure times min(1, mass / STRENGTH_MASS_KG)."""
+    share = min(1.0, mass_kg / STRENGTH_MASS_KG)
     return {k: v * share for k, v in MAX_TORQUE_NM.items()}
 
 
@@ -140,8 +142,16 @@ HIP_YAW_KP = 2.915  # softer: a stiff yaw servo would twist the stance sole on t
 
 
 def servo_gains(body: Body) -> dict[str, ServoGains]:
-    """Joint servo gains scaled by the body's weight times leg length (so every size behaves alike)."""
-    mgl = body.mass * 9.81 * body.leg_length
+    """Joint servo gains scaled by the body's weight times leg length (so every size behaves alike), the weight of at
+    most STRENGTH_MASS_KG: as stiff as the torque limits are strong (they stop growing there too).
+
+    Scaled with the whole mass, heavier servos reached their limits twice as often as a 45 kg walker's and the
+    heaviest short characters fell. Measured with 60 s walks: men of 1.4 m at 100 / 120 kg at 1.1-1.25 m/s fell in 8
+    of 48 walks (seeds 0-7), now none, at 0.96 -> 0.99 of the command; women of 1.4-1.45 m at 100 / 120 kg at 0.8-1.1
+    m/s 5 of 128 -> 1, 0.98 -> 1.00; men of 1.6-2.1 m at 110-120 kg at 0.6-1.5 m/s (96 walks) and women of 1.6-2.1 m
+    at 110-120 kg at 0.6-1.3 m/s (54 walks) none either way, at 1.5 m/s faster (0.86-0.89 -> 0.88-0.91); navigated
+    walks of heavy characters (27): 25 -> 26 reached. Bodies of up to 90 kg are the same bit for bit."""
+    mgl = min(body.mass, STRENGTH_MASS_KG) * 9.81 * body.leg_length
     rel = {
         "hip": (HIP_KP, 0.06),
         "hip_yaw": (HIP_YAW_KP, 0.06),

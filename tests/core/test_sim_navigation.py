@@ -83,3 +83,17 @@ def test_plan_goes_around_an_obstacle_on_the_line():
 
     inside = (np.abs(plan[:, 0] - 4) < 0.5 + 0.2) & (np.abs(plan[:, 1]) < 1.0 + 0.2)
     assert not inside.any()
+
+
+@pytest.mark.parametrize(("height", "mass"), [(2.1, 100.0), (2.0, 90.0)])
+def test_tall_man_takes_a_sharp_waypoint_corner(height, mass):
+    """The suite's waypoints_1 (seed 0): a sharp waypoint corner walked as a tight arc, slowing from 1.3 m/s. Tall
+    men's swing foot scuffed the floor mid-swing there, the dragged foot spun them round and they fell; their swing
+    clearance is now at least 0.076 leg lengths (controller.CLEARANCE_MIN_L)."""
+    from walker_addon.core.planner.suite import make_suite
+
+    entry = next(e for e in make_suite(0) if e["name"] == "waypoints_1")
+    doc = dict(entry["scenario"])
+    doc["walker"] = {**doc["walker"], "height_m": height, "mass_kg": mass, "sex": "male"}
+    s = simulate(parse_scenario(doc)).summary
+    assert s["status"] == "reached" and not s["collided"], s["message"]

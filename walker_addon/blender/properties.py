@@ -87,7 +87,10 @@ class WalkerSettings(bpy.types.PropertyGroup):
     )
     step_height_m: FloatProperty(  # type: ignore[valid-type]
         name="Step Height",
-        description="How high the swinging foot clears the ground (at least 7 cm are walked, 8 cm in brisk walking)",
+        description=(
+            "How high the swinging foot clears the ground (at least 7 cm are walked, 8 cm in brisk walking, more for "
+            "the tallest)"
+        ),
         default=_W.step_height_m,
         min=0.03,
         max=0.2,

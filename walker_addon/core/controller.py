@@ -326,6 +326,13 @@ PUSH_BRISK_VHAT = (0.44, 0.47)
 # With it, asked for 0.03 m: none of 48 (1.4 m), 24 (1.75 m), 24 (2.1 m) fell; "tired" none of 8. Walks asked for
 # 0.08 m (the default) or more are the same bit for bit.
 CLEARANCE_MIN_M = (0.07, 0.08)
+# ... and at least CLEARANCE_MIN_L leg lengths (0.085 m for the 2.1 m man; every leg up to 1.05 m, men up to 1.97 m,
+# asks for no more than 0.08 m: those walks are the same bit for bit). Tall men slowing from 1.3 m/s into a tight turn
+# (a waypoint corner's arc, 0.8-0.9 rad/s at 0.3-0.45 m/s) scuffed the floor with the swing foot mid-swing, were
+# spun round by it (the stance foot turned 35 deg in 0.3 s) and fell: 2.1 m in 5 of 12 such walks, none with this;
+# the navigation suite's scenarios (seeds 0-1) walked by men of 2.0 / 2.1 m: 103 / 103 of 108 -> 105 / 105 (every
+# waypoints_1 walk fell before); 2.0-2.1 m straight at 0.6-1.6 m/s (36 walks): no falls either way, 0-0.3 % faster.
+CLEARANCE_MIN_L = 0.076
 
 
 def mix(a: float, b: float, k: float) -> float:
@@ -1369,7 +1376,9 @@ class WalkController:
             lx, ly, lz, lyaw, lpitch = self._toe_pivot(self.feet[sw], mix(lpitch, th_to, self._push))
             lz += TOE_OFF_LIFT * self._push
         tgt = self.swing_target or self.feet[sw]
-        c = max(self.clearance, mix(CLEARANCE_MIN_M[0], CLEARANCE_MIN_M[1], self._fast))
+        c = max(
+            self.clearance, mix(CLEARANCE_MIN_M[0], CLEARANCE_MIN_M[1], self._fast), CLEARANCE_MIN_L * self.L
+        )
         keys = swing_keys((lx, ly), (tgt.x, tgt.y), lz, self.b.ankle_height, c)
         # forwards by 85 % of the swing, then straight down: the foot never scuffs the floor moving
         x, y = interpolate_xy(keys, min(1.0, u / SWING_FORWARD_END))

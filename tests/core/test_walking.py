@@ -146,6 +146,43 @@ def test_heavy_short_man_walks_briskly(seed):
     assert s["mean_speed_mps"] >= 0.9 * 1.2, s["mean_speed_mps"]
 
 
+class _SlowIntoTightTurn:
+    """A navigator that walks at 1.3 m/s, slows at 0.5 m/s^2 from 8 s to ``v`` and, once nearly there, turns at
+    ``w`` (a waypoint corner's tight arc, as the planner's arcs ask for)."""
+
+    plan_xy = np.zeros((0, 2))
+    unreachable = False
+    message = ""
+    omap = None
+
+    def __init__(self, v: float, w: float) -> None:
+        self.v, self.w = v, w
+
+    def command(self, t, x, y, heading, speed_now):
+        from walker_addon.core.navigation import NavCommand
+
+        v = 1.3 if t < 8.0 else max(self.v, 1.3 - 0.5 * (t - 8.0))
+        return NavCommand(v, self.w if t > 8.0 + 0.8 * (1.3 - self.v) / 0.5 else 0.0)
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_small_man_slows_into_a_tight_turn(seed):
+    """The 1.4 m man slowing from 1.3 m/s into a turn of 0.85 rad/s at 0.32 m/s: his slow steps took the gait's
+    longest step time (0.65 s, long for his short legs) and the sideways sway grew until he fell (both seeds). Walking
+    a turn, the step time is now at most 0.65 s x sqrt(leg length / 0.935 m) (controller.TURN_T_LEG_M)."""
+    doc = {
+        "version": 1,
+        "seed": seed,
+        "walker": {"speed_mps": 1.3, "height_m": 1.4, "mass_kg": 45.0, "sex": "male"},
+        "max_time_s": 24.0,
+    }
+    sim = Simulation(parse_scenario(doc))
+    sim.navigator = _SlowIntoTightTurn(0.32, 0.85)
+    s = sim.run().summary
+    assert s["status"] == "timeout" and not s["fell"], s["message"]
+    assert s["path_length_m"] > 10.0, s["path_length_m"]  # it walked on round the turn (about 12 m)
+
+
 def test_faster_command_never_walks_slower():
     """A command beyond what the gait walks is walked at the gait's fastest (controller.SPEED_MAX_FR): the 1.5 m
     character asked for 1.6 m/s walks as fast as asked for 1.4 m/s (30 s walks: 1.25 m/s at 1.4; at 1.6 it made 1.10

@@ -34,7 +34,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 from .anthropometry import Body
-from .gait import MIN_STEP_TIME_S, StepPlan, interpolate_xy, min_jerk, step_plan, swing_keys
+from .gait import MAX_STEP_TIME_S, MIN_STEP_TIME_S, StepPlan, interpolate_xy, min_jerk, step_plan, swing_keys
 from .ik import Mat3, leg_ik_angles, matmul, matvec, rot_zy, transpose
 
 G = 9.81
@@ -71,6 +71,14 @@ TURN_LEAD_S = 0.4
 # woman none of 7), and 1.75 / 2.1 m men and 1.75 m women reach every such goal either way (42 walks). The
 # navigation suite (7 seeds): 374 -> 373/378, other walks missed (wall_3@2 fell, random_6@3 no longer does).
 TURN_STEP_TIME = 1.4
+# Walking a turn, steps take at most gait.MAX_STEP_TIME_S x sqrt(leg length / TURN_T_LEG_M) (m: the 1.75 m man's leg;
+# longer legs keep the gait's 0.65 s): for short legs the slowest steps are long for their pendulum, and slowing from
+# 1.3 m/s into a waypoint corner's tight arc (0.85 rad/s at 0.32 m/s) the 1.4 m man's sideways sway grew until he fell
+# in 3 of 12 walks (none now). The navigation suite's scenarios of seeds 0-1 walked by men of 1.4 / 1.6 m and women of
+# 1.4 / 1.5 / 1.75 m: 521 -> 528 of 540 reached cleanly; the default walker (and every man from 1.75 m) the same bit
+# for bit. At every speed and straight (a cap in the gait itself) small characters' double support at 0.6-0.7 m/s
+# fell by 2-4 % of the cycle, so turns only.
+TURN_T_LEG_M = 0.935
 SOLE_GAP = 0.02  # m: the soles of a footstep and the stance foot are kept this far apart
 STEP_GROWTH = 0.3  # leg lengths: how much longer each step may be than the last, starting
 SWING_FORWARD_END = 0.934  # share of the swing by which the foot has come forwards
@@ -461,6 +469,7 @@ class WalkController:
         # man's sole and the women's from about 1.52 m reach COP_TOE: the same walks bit for bit.
         self._cop_toe = min(COP_TOE, self._cop_box[1])
         self.clearance = style.step_height_m
+        self._turn_t_max = MAX_STEP_TIME_S * min(1.0, math.sqrt(self.L / TURN_T_LEG_M))  # s: steps in a turn
         self._foot_prev: dict[str, tuple[float, float, float, float]] = {}  # swing foot at the last tick
         self._tick_s = 0.0
         self._want_mps = 0.0  # the speed asked for now
@@ -708,6 +717,14 @@ class WalkController:
                 plan,
                 step_time_s=TURN_STEP_TIME * plan.step_time_s,
                 double_support_s=TURN_STEP_TIME * plan.double_support_s,
+            )
+        elif turning and plan.step_time_s > self._turn_t_max:
+            k = self._turn_t_max / plan.step_time_s
+            plan = replace(
+                plan,
+                step_length_m=k * plan.step_length_m,
+                step_time_s=self._turn_t_max,
+                double_support_s=k * plan.double_support_s,
             )
         if self.com_offset is None:
             self.com_offset = (m.com[0] - m.pelvis_pos[0], m.com[1] - m.pelvis_pos[1])

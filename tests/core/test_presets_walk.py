@@ -57,3 +57,20 @@ def test_low_step_height_is_walked_clear_of_the_floor(height):
     s = Simulation(parse_scenario({"version": 1, "walker": walker, "max_time_s": 30.0})).run().summary
     assert s["status"] == "timeout" and not s["fell"], s["message"]
     assert s["mean_speed_mps"] >= 0.9, s["mean_speed_mps"]
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_brisk_preset_on_the_smallest_character(seed):
+    """The "brisk" preset (1.5 m/s) on a 1.4 m character of the preset's 70 kg: walked at his fastest set point, 0.505
+    sqrt(g x leg length) = 1.37 m/s, his steps took 0.453 s (the gait's quickest is 0.45 s) and he fell in 4 of 8 seeds
+    (both of these) and stalled in 1. His fastest set point is now the speed whose step takes 0.47 s, 1.27 m/s
+    (controller.MAX_SPEED_STEP_S): none of the 8 falls, and every one walks at 1.09-1.2 m/s."""
+    walker = {**preset_walker(PRESETS / "brisk.py"), "height_m": 1.4}
+    s = (
+        Simulation(parse_scenario({"version": 1, "seed": seed, "walker": walker, "max_time_s": 60.0}))
+        .run()
+        .summary
+    )
+    assert s["status"] == "timeout" and not s["fell"], s["message"]
+    assert 1.25 < s["max_speed_mps"] < 1.3, s["max_speed_mps"]
+    assert s["mean_speed_mps"] >= 0.85 * s["max_speed_mps"], (s["mean_speed_mps"], s["max_speed_mps"])

@@ -467,3 +467,15 @@ def test_recovers_from_sideways_pushes_in_every_phase(force_y):
         }
         s = Simulation(parse_scenario(doc)).run().summary
         assert s["status"] == "timeout" and not s["fell"], (t, s["message"])
+
+
+@pytest.mark.parametrize("leg", [0.7, 0.935, 1.12])
+@pytest.mark.parametrize("step_time", [0.46, 0.47, 0.55, 0.64])
+def test_speed_for_step_time_inverts_the_step_plan(leg, step_time):
+    """gait.speed_for_step_time is the speed whose human step (gait.step_plan) takes that long, and a faster walk
+    steps quicker (above the gait's quickest step, 0.45 s)."""
+    from walker_addon.core.gait import speed_for_step_time, step_plan
+
+    v = speed_for_step_time(step_time, leg)
+    assert step_plan(v, leg).step_time_s == pytest.approx(step_time, abs=1e-9)
+    assert step_plan(1.05 * v, leg).step_time_s < step_time

@@ -34,7 +34,16 @@ import math
 from dataclasses import dataclass, field, replace
 
 from .anthropometry import Body
-from .gait import MAX_STEP_TIME_S, MIN_STEP_TIME_S, StepPlan, interpolate_xy, min_jerk, step_plan, swing_keys
+from .gait import (
+    MAX_STEP_TIME_S,
+    MIN_STEP_TIME_S,
+    StepPlan,
+    interpolate_xy,
+    min_jerk,
+    speed_for_step_time,
+    step_plan,
+    swing_keys,
+)
 from .ik import Mat3, leg_ik_angles, matmul, matvec, rot_zy, transpose
 
 G = 9.81
@@ -298,6 +307,14 @@ LOAD_GAP_S = 0.1
 # m/s 0.692 -> 0.799; 1.75 m at 1.6 m/s 0.808 as before the loading response (0.818 with it, uncapped); 0.52: 1 fall
 # in 160, 0.53: 1 in 40.
 SPEED_MAX_FR = 0.505
+# ... and at most the speed whose human step takes MAX_SPEED_STEP_S (s; gait.speed_for_step_time): for short legs
+# 0.505 sqrt(g x leg length) asks for steps at the gait's quickest (gait.MIN_STEP_TIME_S, 0.45 s; 0.453 s for the 1.4
+# m man), and there the smallest characters fell or stalled. This bounds the 1.4 m man at 1.27 m/s (1.37 before), the
+# 1.45 m man at 1.34 (1.39); from about 1.5 m up it does not bind. Measured with 60 s walks (seeds 0-11): 1.4-1.45 m
+# asked for 1.3-1.5 m/s fell in 2 of 72 walks, none now (the 1.4 m man at 1.4 m/s walks 1.18 m/s, 1.21 before; the
+# 1.45 m man 1.25, 1.23 before); the shipped "brisk" preset (1.5 m/s) on a 1.4 m, 70 kg character fell in 4 of 8
+# seeds, none now. Commands up to 1.27 m/s for 1.4 m are walked the same bit for bit.
+MAX_SPEED_STEP_S = 0.47
 # Caution: a touch-down with the body moving sideways faster than CAUTION_VY sqrt(g x leg length) (about 0.3 m/s;
 # steady walks stay under 0.2) slows the speed set point to CAUTION_SPEED of the command for CAUTION_S (s), as
 # people slow down when they stagger. The smallest characters' falls in brisk walking began so: a hard landing turned
@@ -469,6 +486,7 @@ class WalkController:
         # man's sole and the women's from about 1.52 m reach COP_TOE: the same walks bit for bit.
         self._cop_toe = min(COP_TOE, self._cop_box[1])
         self.clearance = style.step_height_m
+        self._v_max = min(SPEED_MAX_FR * self.v_unit, speed_for_step_time(MAX_SPEED_STEP_S, self.L))
         self._turn_t_max = MAX_STEP_TIME_S * min(1.0, math.sqrt(self.L / TURN_T_LEG_M))  # s: steps in a turn
         self._foot_prev: dict[str, tuple[float, float, float, float]] = {}  # swing foot at the last tick
         self._tick_s = 0.0
@@ -650,8 +668,9 @@ class WalkController:
     # ------------------------------------------------------------------------------------------------
     @property
     def max_speed_mps(self) -> float:
-        """The fastest speed set point this character walks (SPEED_MAX_FR); faster commands are walked as it."""
-        return SPEED_MAX_FR * self.v_unit
+        """The fastest speed set point this character walks (SPEED_MAX_FR, MAX_SPEED_STEP_S); faster commands are walked
+        as it."""
+        return self._v_max
 
     def update(self, m: Measured, cmd: Command, dt: float) -> dict[str, float]:
         self._tick_s = dt

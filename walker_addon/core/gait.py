@@ -49,6 +49,14 @@ def step_plan(speed_mps: float, leg_length_m: float, length_scale: float = 1.0) 
     return StepPlan(step_length_m=s, step_time_s=t, double_support_s=2.0 * t * ds_frac)
 
 
+def speed_for_step_time(step_time_s: float, leg_length_m: float) -> float:
+    """The walking speed (m/s) whose human step (:func:`step_plan`, at the norm's step length) takes ``step_time_s``:
+    faster walks step quicker."""
+    # v = s / t with the norm's s = STEP_LEN_PREFERRED L sqrt(v / (v_unit v_pref)): v = k sqrt(v / (v_unit v_pref))
+    k = STEP_LEN_PREFERRED * leg_length_m / step_time_s
+    return k * k / (math.sqrt(G * leg_length_m) * math.sqrt(FROUDE_PREFERRED))
+
+
 def min_jerk(u: float) -> float:
     u = min(1.0, max(0.0, u))
     return u * u * u * (10.0 + u * (-15.0 + 6.0 * u))

@@ -190,7 +190,8 @@ def test_faster_command_never_walks_slower():
     v14 = _walk(1.4, 1.5, seconds=30.0).summary["mean_speed_mps"]
     s16 = _walk(1.6, 1.5, seconds=30.0).summary
     assert s16["mean_speed_mps"] >= 0.97 * v14, (v14, s16["mean_speed_mps"])
-    # the summary says how fast this character walks at most: 0.505 sqrt(g x leg length), 1.42 m/s for 1.5 m
+    # the summary says how fast this character walks at most: 0.505 sqrt(g x leg length) and no faster than a 0.47 s
+    # step (controller.MAX_SPEED_STEP_S), 1.41 m/s for 1.5 m
     assert 1.4 < s16["max_speed_mps"] < 1.45, s16["max_speed_mps"]
     # and the outcome's message says both: the set point held, and the speed really walked (short of the asked)
     note = speed_note(s16, parse_scenario({"version": 1, "walker": {"speed_mps": 1.6}}))

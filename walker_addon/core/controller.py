@@ -57,10 +57,10 @@ SOLE_MARGIN = 0.02  # m kept inside the sole's edges when moving the centre of p
 # under 1.96 m: de Leva's female feet are narrower) 20 mm either side left little to balance with (the 1.4 m
 # woman's 70 mm sole: 15 mm either side of the ankle, now 21 mm). Measured with 60 s walks (seeds 0-7 unless said):
 # women of 1.4-1.45 m at 80 / 100 / 120 kg at 0.8-1.1 m/s fell in 30 of 192 walks (the sideways sway grew over a few
-# steps), now 5, and walked at a median 0.95 -> 0.986 of the command; women of 1.4-1.75 m at 45-62 kg at 0.6-1.3 m/s
+# steps), now 5 (1 with the servo gains of character.STRENGTH_MASS_KG), and walked at a median 0.95 -> 0.986 of the command; women of 1.4-1.75 m at 45-62 kg at 0.6-1.3 m/s
 # (seeds 0-5) 2 -> 0 of 96; men of 1.4-1.6 m at 100-120 kg at 0.8-1.2 m/s (seeds 0-5) 4 -> 2 of 72; men of 1.4-1.7 m
 # at 0.6-1.5 m/s, 96 walks: no falls before or after, the same speeds; the 1.4 m man at 1.0-1.25 m/s, seeds 100-123:
-# 0 -> 1 of 144 (at 1.25 m/s, his fastest); goals 5 m away at 100-160 deg (seeds 0-1): the 1.45 m woman fell in 2 of
+# 0 -> 1 of 144 (at 1.25 m/s); goals 5 m away at 100-160 deg (seeds 0-1): the 1.45 m woman fell in 2 of
 # 14, now none. Soles from 98 mm wide (the 1.75 m man's and wider) keep 20 mm: those walks are the same bit for bit.
 SOLE_MARGIN_LAT_FR = 0.41
 MAX_TURN_PER_STEP = math.radians(40.0)
@@ -310,10 +310,12 @@ SPEED_MAX_FR = 0.505
 # ... and at most the speed whose human step takes MAX_SPEED_STEP_S (s; gait.speed_for_step_time): for short legs
 # 0.505 sqrt(g x leg length) asks for steps at the gait's quickest (gait.MIN_STEP_TIME_S, 0.45 s; 0.453 s for the 1.4
 # m man), and there the smallest characters fell or stalled. This bounds the 1.4 m man at 1.27 m/s (1.37 before), the
-# 1.45 m man at 1.34 (1.39); from about 1.5 m up it does not bind. Measured with 60 s walks (seeds 0-11): 1.4-1.45 m
-# asked for 1.3-1.5 m/s fell in 2 of 72 walks, none now (the 1.4 m man at 1.4 m/s walks 1.18 m/s, 1.21 before; the
-# 1.45 m man 1.25, 1.23 before); the shipped "brisk" preset (1.5 m/s) on a 1.4 m, 70 kg character fell in 4 of 8
-# seeds, none now. Commands up to 1.27 m/s for 1.4 m are walked the same bit for bit.
+# 1.45 m man at 1.34 (1.39); men from 1.51 m and women from 1.6 m (their legs are shorter) it does not bind. Measured
+# with 60 s walks (seeds 0-11): men of 1.4-1.45 m asked for 1.3-1.5 m/s fell in 2 of 72 walks, none now (the 1.4 m
+# man at 1.4 m/s walks 1.18 m/s, 1.21 before; the 1.45 m man 1.25, 1.23 before); the shipped "brisk" preset (1.5
+# m/s) on a 1.4 m, 70 kg character fell in 4 of 8 seeds, none now. The cost: women of 1.4-1.5 m asked for 1.3-1.5 m/s
+# (102 walks, seeds 0-7 / 0-5, no falls either way) walk 1-4 % slower (the 1.5 m woman at 1.4 m/s 0.876 -> 0.846 of
+# the command). Commands up to a character's bound are walked the same bit for bit.
 MAX_SPEED_STEP_S = 0.47
 # Caution: a touch-down with the body moving sideways faster than CAUTION_VY sqrt(g x leg length) (about 0.3 m/s;
 # steady walks stay under 0.2) slows the speed set point to CAUTION_SPEED of the command for CAUTION_S (s), as

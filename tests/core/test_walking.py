@@ -16,19 +16,28 @@ from walker_addon.core.scenario import parse_scenario
 from walker_addon.core.simulation import Simulation
 
 
-def _scenario(speed: float, height: float = 1.75, seconds: float = 60.0, seed: int = 0):
-    return parse_scenario(
-        {
-            "version": 1,
-            "seed": seed,
-            "walker": {"speed_mps": speed, "height_m": height, "mass_kg": 70.0 * (height / 1.75) ** 2},
-            "max_time_s": seconds,
-        }
-    )
+def _scenario(
+    speed: float,
+    height: float = 1.75,
+    seconds: float = 60.0,
+    seed: int = 0,
+    mass: float | None = None,
+    sex: str | None = None,
+):
+    """A straight walk; the mass by default grows with the height squared (70 kg at 1.75 m)."""
+    walker = {
+        "speed_mps": speed,
+        "height_m": height,
+        "mass_kg": 70.0 * (height / 1.75) ** 2 if mass is None else mass,
+    }
+    if sex is not None:
+        walker["sex"] = sex
+    return parse_scenario({"version": 1, "seed": seed, "walker": walker, "max_time_s": seconds})
 
 
-def _walk(speed: float, height: float = 1.75, seconds: float = 60.0, seed: int = 0):
-    return Simulation(_scenario(speed, height, seconds, seed)).run()
+def _walk(speed: float, height: float = 1.75, seconds: float = 60.0, seed: int = 0, **body):
+    """:func:`_scenario` simulated (``body``: its ``mass`` and ``sex``)."""
+    return Simulation(_scenario(speed, height, seconds, seed, **body)).run()
 
 
 def _torso_yaw_deg(res) -> np.ndarray:
@@ -101,13 +110,7 @@ def test_small_woman_walks_on_her_shorter_sole(speed, seed):
     """The 1.4 m woman (45 kg): de Leva's female foot is shorter, and the planned roll of the centre of pressure
     ended beyond where her sole lets it go (controller.COP_TOE); the plan is now held to her sole. Both walks fell
     before (1.4-1.45 m women fell in 6 of 32 walks at 0.8-1.1 m/s, none now)."""
-    doc = {
-        "version": 1,
-        "seed": seed,
-        "walker": {"speed_mps": speed, "height_m": 1.4, "mass_kg": 45.0, "sex": "female"},
-        "max_time_s": 60.0,
-    }
-    s = Simulation(parse_scenario(doc)).run().summary
+    s = _walk(speed, 1.4, seed=seed, mass=45.0, sex="female").summary
     assert s["status"] == "timeout" and not s["fell"], s["message"]
     assert s["mean_speed_mps"] >= 0.85 * speed, s["mean_speed_mps"]
 
@@ -118,13 +121,7 @@ def test_heavy_small_woman_keeps_her_sideways_balance(seed):
     pressure 15 mm either side of the ankle; the sideways sway grew over a few steps until she fell (4 of seeds 0-7 at
     this speed, both of these). On soles narrower than 98 mm the margin is now 0.41 of the half-width
     (controller.SOLE_MARGIN_LAT_FR): 21 mm either side, and none of seeds 0-7 falls."""
-    doc = {
-        "version": 1,
-        "seed": seed,
-        "walker": {"speed_mps": 1.0, "height_m": 1.4, "mass_kg": 80.0, "sex": "female"},
-        "max_time_s": 60.0,
-    }
-    s = Simulation(parse_scenario(doc)).run().summary
+    s = _walk(1.0, 1.4, seed=seed, mass=80.0, sex="female").summary
     assert s["status"] == "timeout" and not s["fell"], s["message"]
     assert s["mean_speed_mps"] >= 0.9, s["mean_speed_mps"]
 
@@ -135,13 +132,7 @@ def test_heavy_short_man_walks_briskly(seed):
     limits that stop growing at 90 kg, his hips and knees sat at their limits twice as often as a 45 kg walker's and
     he fell (3 of seeds 0-7, both of these, sideways and then backwards). The servo gains now stop growing at 90 kg
     too (character.STRENGTH_MASS_KG): none of seeds 0-7 falls."""
-    doc = {
-        "version": 1,
-        "seed": seed,
-        "walker": {"speed_mps": 1.2, "height_m": 1.4, "mass_kg": 100.0, "sex": "male"},
-        "max_time_s": 60.0,
-    }
-    s = Simulation(parse_scenario(doc)).run().summary
+    s = _walk(1.2, 1.4, seed=seed, mass=100.0, sex="male").summary
     assert s["status"] == "timeout" and not s["fell"], s["message"]
     assert s["mean_speed_mps"] >= 0.9 * 1.2, s["mean_speed_mps"]
 

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from walker_addon.core.metrics import speed_note
+from walker_addon.core.navigation import NavCommand, StraightNavigator
 from walker_addon.core.scenario import parse_scenario
 from walker_addon.core.simulation import Simulation
 
@@ -137,30 +138,25 @@ def test_heavy_short_man_walks_briskly(seed):
     assert s["mean_speed_mps"] >= 0.9 * 1.2, s["mean_speed_mps"]
 
 
-class _SlowIntoTightTurn:
-    """A navigator that walks at 1.3 m/s, slows at 0.5 m/s^2 from 8 s to ``v`` and, once nearly there, turns at
-    ``w`` (a waypoint corner's tight arc, as the planner's arcs ask for)."""
-
-    plan_xy = np.zeros((0, 2))
-    unreachable = False
-    message = ""
-    omap = None
+class _SlowIntoTightTurn(StraightNavigator):
+    """The straight walk's navigator at 1.3 m/s, slowing at 0.5 m/s^2 from 8 s to ``v`` and, once nearly there,
+    turning at ``w`` (a waypoint corner's tight arc, as the planner's arcs ask for)."""
 
     def __init__(self, v: float, w: float) -> None:
+        super().__init__(1.3)
         self.v, self.w = v, w
 
     def command(self, t, x, y, heading, speed_now):
-        from walker_addon.core.navigation import NavCommand
-
-        v = 1.3 if t < 8.0 else max(self.v, 1.3 - 0.5 * (t - 8.0))
-        return NavCommand(v, self.w if t > 8.0 + 0.8 * (1.3 - self.v) / 0.5 else 0.0)
+        v = self.speed if t < 8.0 else max(self.v, self.speed - 0.5 * (t - 8.0))
+        return NavCommand(v, self.w if t > 8.0 + 0.8 * (self.speed - self.v) / 0.5 else 0.0)
 
 
-@pytest.mark.parametrize("seed", [0, 3])
+@pytest.mark.parametrize("seed", [0, 2])
 def test_small_man_slows_into_a_tight_turn(seed):
     """The 1.4 m man slowing from 1.3 m/s into a turn of 0.85 rad/s at 0.32 m/s: his slow steps took the gait's
-    longest step time (0.65 s, long for his short legs) and the sideways sway grew until he fell (both seeds). Walking
-    a turn, the step time is now at most 0.65 s x sqrt(leg length / 0.935 m) (controller.TURN_T_LEG_M)."""
+    longest step time (0.65 s, long for his short legs) and the sideways sway grew until he fell (both seeds; 7 of
+    seeds 0-11). Walking a turn, the step time is now at most 0.65 s x sqrt(leg length / 0.935 m)
+    (controller.TURN_T_LEG_M): 2 of seeds 0-11 fall (5 and 7)."""
     doc = {
         "version": 1,
         "seed": seed,

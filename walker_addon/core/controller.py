@@ -54,14 +54,15 @@ COP_HEEL = 0.016  # m from the ankle: centre of pressure at the start of stance 
 COP_TOE = 0.103  # and at its end (ball of the foot)
 SOLE_MARGIN = 0.02  # m kept inside the sole's edges when moving the centre of pressure
 # ... but sideways at most this share of the sole's half-width: on soles narrower than 98 mm (men under 1.74 m, women
-# under 1.96 m: de Leva's female feet are narrower) 20 mm either side left little to balance with (the 1.4 m
-# woman's 70 mm sole: 15 mm either side of the ankle, now 21 mm). Measured with 60 s walks (seeds 0-7 unless said):
-# women of 1.4-1.45 m at 80 / 100 / 120 kg at 0.8-1.1 m/s fell in 30 of 192 walks (the sideways sway grew over a few
-# steps), now 5 (1 with the servo gains of character.STRENGTH_MASS_KG), and walked at a median 0.95 -> 0.986 of the command; women of 1.4-1.75 m at 45-62 kg at 0.6-1.3 m/s
-# (seeds 0-5) 2 -> 0 of 96; men of 1.4-1.6 m at 100-120 kg at 0.8-1.2 m/s (seeds 0-5) 4 -> 2 of 72; men of 1.4-1.7 m
-# at 0.6-1.5 m/s, 96 walks: no falls before or after, the same speeds; the 1.4 m man at 1.0-1.25 m/s, seeds 100-123:
-# 0 -> 1 of 144 (at 1.25 m/s); goals 5 m away at 100-160 deg (seeds 0-1): the 1.45 m woman fell in 2 of
-# 14, now none. Soles from 98 mm wide (the 1.75 m man's and wider) keep 20 mm: those walks are the same bit for bit.
+# under 1.96 m: de Leva's female feet are narrower) 20 mm either side left little to balance with (the 1.4 m woman's 70
+# mm sole: 15 mm either side of the ankle, now 21 mm). Measured with 60 s walks (seeds 0-7 unless said): women of
+# 1.4-1.45 m at 80 / 100 / 120 kg at 0.8-1.1 m/s fell in 30 of 192 walks (the sideways sway grew over a few steps), now
+# 5 (1 with the servo gains of character.STRENGTH_MASS_KG), and walked at a median 0.95 -> 0.986 of the command; women
+# of 1.4-1.75 m at 45-62 kg at 0.6-1.3 m/s (seeds 0-5) 2 -> 0 of 96; men of 1.4-1.6 m at 100-120 kg at 0.8-1.2 m/s
+# (seeds 0-5) 4 -> 2 of 72; men of 1.4-1.7 m at 0.6-1.5 m/s, 96 walks: no falls before or after, the same speeds; the
+# 1.4 m man at 1.0-1.25 m/s, seeds 100-123: 0 -> 1 of 144 (at 1.25 m/s); goals 5 m away at 100-160 deg (seeds 0-1): the
+# 1.45 m woman fell in 2 of 14, now none. Soles from 98 mm wide (the 1.75 m man's and wider) keep 20 mm: those walks are
+# the same bit for bit.
 SOLE_MARGIN_LAT_FR = 0.41
 MAX_TURN_PER_STEP = math.radians(40.0)
 # Turning on the spot (step turns, as people do them): the inner foot opens (toes out, a V with the other foot)
@@ -83,10 +84,11 @@ TURN_STEP_TIME = 1.4
 # Walking a turn, steps take at most gait.MAX_STEP_TIME_S x sqrt(leg length / TURN_T_LEG_M) (m: the 1.75 m man's leg;
 # longer legs keep the gait's 0.65 s): for short legs the slowest steps are long for their pendulum, and slowing from
 # 1.3 m/s into a waypoint corner's tight arc (0.85 rad/s at 0.32 m/s) the 1.4 m man's sideways sway grew until he fell
-# in 3 of 12 walks (none now). The navigation suite's scenarios of seeds 0-1 walked by men of 1.4 / 1.6 m and women of
-# 1.4 / 1.5 / 1.75 m: 521 -> 528 of 540 reached cleanly; the default walker (and every man from 1.75 m) the same bit
-# for bit. At every speed and straight (a cap in the gait itself) small characters' double support at 0.6-0.7 m/s
-# fell by 2-4 % of the cycle, so turns only.
+# in 3 of 12 walks (none with this; measured again with MAX_SPEED_STEP_S, at 0.32 m/s and 0.85 rad/s, seeds 0-11: 7 of
+# 12 without this, 2 with it). The navigation suite's scenarios of seeds 0-1 walked by men of 1.4 / 1.6 m and women of
+# 1.4 / 1.5 / 1.75 m: 521 -> 528 of 540 reached cleanly; the default walker (and every man from 1.75 m) the same bit for
+# bit. At every speed and straight (a cap in the gait itself) small characters' double support at 0.6-0.7 m/s fell by
+# 2-4 % of the cycle, so turns only.
 TURN_T_LEG_M = 0.935
 SOLE_GAP = 0.02  # m: the soles of a footstep and the stance foot are kept this far apart
 STEP_GROWTH = 0.3  # leg lengths: how much longer each step may be than the last, starting

@@ -85,15 +85,43 @@ def test_plan_goes_around_an_obstacle_on_the_line():
     assert not inside.any()
 
 
+def _suite_walk(name: str, seed: int, height: float, mass: float, sex: str) -> dict:
+    """The navigation suite's scenario ``name`` of ``seed``, walked by another character: its summary."""
+    from walker_addon.core.planner.suite import make_suite
+
+    entry = next(e for e in make_suite(seed) if e["name"] == name)
+    doc = dict(entry["scenario"])
+    doc["walker"] = {**doc["walker"], "height_m": height, "mass_kg": mass, "sex": sex}
+    return simulate(parse_scenario(doc)).summary
+
+
 @pytest.mark.parametrize(("height", "mass"), [(2.1, 100.0), (2.0, 90.0)])
 def test_tall_man_takes_a_sharp_waypoint_corner(height, mass):
     """The suite's waypoints_1 (seed 0): a sharp waypoint corner walked as a tight arc, slowing from 1.3 m/s. Tall
     men's swing foot scuffed the floor mid-swing there, the dragged foot spun them round and they fell; their swing
     clearance is now at least 0.076 leg lengths (controller.CLEARANCE_MIN_L)."""
-    from walker_addon.core.planner.suite import make_suite
+    s = _suite_walk("waypoints_1", 0, height, mass, "male")
+    assert s["status"] == "reached" and not s["collided"], s["message"]
 
-    entry = next(e for e in make_suite(0) if e["name"] == "waypoints_1")
-    doc = dict(entry["scenario"])
-    doc["walker"] = {**doc["walker"], "height_m": height, "mass_kg": mass, "sex": "male"}
-    s = simulate(parse_scenario(doc)).summary
+
+@pytest.mark.parametrize(
+    ("name", "height", "mass", "sex"),
+    [("waypoints_1", 1.62, 60.0, "female"), ("waypoints_1", 1.6, 55.0, "male")],
+)
+def test_shorter_character_takes_a_sharp_waypoint_corner(name, height, mass, sex):
+    """Sharp waypoint corners (the suite's, seed 1) walked by characters under 1.7 m. Approaching the corner's tight
+    arc they were steered on the arc's short lookahead along the straight before it: a few cm off the route swung
+    them at the arc's yaw rate, first away from the turn, and they fell. The target now lies as far into the arc
+    while it is still ahead (planner.reactive, Navigator.command)."""
+    s = _suite_walk(name, 1, height, mass, sex)
+    assert s["status"] == "reached" and not s["collided"], s["message"]
+
+
+@pytest.mark.parametrize(("name", "seed"), [("u_trap_2", 1), ("wall_4", 0)])
+def test_shortest_woman_follows_routes_at_her_own_top_speed(name, seed):
+    """A 1.4 m woman's fastest speed set point is 1.17 m/s (controller.MAX_SPEED_STEP_S). Her routes were planned for
+    the scenario's 1.3 m/s: the navigator ramped a command she clipped, and of the suite's 108 walks of seeds 0-1 she
+    fell in 6 and brushed an obstacle in 1 (3 falls now). The route is now walked at her fastest
+    (navigation.PlannedNavigator)."""
+    s = _suite_walk(name, seed, 1.4, 45.0, "female")
     assert s["status"] == "reached" and not s["collided"], s["message"]

@@ -40,14 +40,21 @@ class StraightNavigator:
 class PlannedNavigator:
     """The planner's global route followed by its reactive layer (:mod:`walker_addon.core.planner`)."""
 
-    def __init__(self, scenario: Scenario, body: Body) -> None:
+    def __init__(self, scenario: Scenario, body: Body, max_speed_mps: float | None = None) -> None:
         from .planner import WalkerLimits, half_width_for_height
         from .planner import make_navigator as plan_and_follow
 
         self.half_width = half_width_for_height(scenario.walker.height_m)
         self.clearance = self.half_width + PLAN_MARGIN_M
+        # the route is walked at the scenario's speed, or at the walker's fastest if that is slower (the
+        # shortest characters': WalkController.max_speed_mps), so that its speed profile is one the walker walks
+        v_max = (
+            scenario.walker.speed_mps
+            if max_speed_mps is None
+            else min(scenario.walker.speed_mps, max_speed_mps)
+        )
         limits = WalkerLimits(
-            v_max=scenario.walker.speed_mps,
+            v_max=v_max,
             half_width_m=self.half_width,
             turn_radius_m=TURN_RADIUS_M,
             yaw_rate_walk_max=YAW_RATE_WALK_MAX,
@@ -100,8 +107,9 @@ def start_overlap(scenario: Scenario, omap=None) -> str:
     return ""
 
 
-def make_navigator(scenario: Scenario, body: Body):
-    """No goal: walk straight ahead. A goal: plan around the obstacles and follow the plan."""
+def make_navigator(scenario: Scenario, body: Body, max_speed_mps: float | None = None):
+    """No goal: walk straight ahead. A goal: plan around the obstacles and follow the plan, no faster than
+    ``max_speed_mps`` (the walker's fastest speed set point) when given."""
     if scenario.goal is None:
         return StraightNavigator(scenario.walker.speed_mps)
-    return PlannedNavigator(scenario, body)
+    return PlannedNavigator(scenario, body, max_speed_mps)

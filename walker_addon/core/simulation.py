@@ -197,7 +197,7 @@ class Simulation:
         self.qpos0 = d.qpos.copy()
         self.qvel0 = d.qvel.copy()
         self.standing_height = float(d.xpos[self.torso_id, 2])
-        self.navigator = make_navigator(scenario, self.body)
+        self.navigator = make_navigator(scenario, self.body, self.controller.max_speed_mps)
         self.plan = self.navigator.plan_xy
 
         self.max_steps = int(round(scenario.max_time_s / self.dt))

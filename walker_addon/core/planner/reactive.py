@@ -174,11 +174,15 @@ class Navigator:
         """Speed (m/s) at which a tight arc of radius ``r`` is walked: the arc yaw rate at that radius."""
         return min(SHARP_CURVE_SPEED, self.lim.yaw_rate_arc_max * max(r, self.lim.arc_radius_m))
 
-    def _arc_ahead(self, dist: float) -> float:
-        """Radius (m) of a tight arc of the route within ``dist`` ahead of the walker, else 0."""
+    def _arc_ahead(self, dist: float) -> tuple[float, float]:
+        """Radius (m) of a tight arc of the route within ``dist`` ahead of the walker, else 0; and how far ahead
+        along the route it begins (m; 0 on the arc)."""
         hi = min(len(self.arc_r), self.idx + int(dist / max(self.spacing, 1e-3)) + 2)
         w = self.arc_r[self.idx : hi]
-        return float(w.max()) if len(w) else 0.0
+        if not len(w) or w.max() <= 0.0:
+            return 0.0, 0.0
+        j = self.idx + int(np.argmax(w > 0.0))
+        return float(w.max()), float(self.s[min(j, len(self.s) - 1)] - self.s[self.idx])
 
     def _tight_mask(self, plan: PlanResult) -> np.ndarray:
         """Route samples on (or within ``TIGHT_PAD_M`` of) a stretch closer than the plan's clearance."""
@@ -392,10 +396,14 @@ class Navigator:
         look = 0.6 + 0.5 * v_now
         # a tight arc ahead (a sharp waypoint corner): steered on a short lookahead (ARC_LOOKAHEAD x the
         # arc's radius: the target then lies ~50 deg off the heading on the arc, pure pursuit's curvature is
-        # the arc's) with the arc's yaw rate, at the arc's speed
-        r_arc = self._arc_ahead(look)
+        # the arc's) with the arc's yaw rate, at the arc's speed. While the arc still lies ahead the target is as
+        # far into it, not that close to the walker: steered on the short lookahead along the straight before
+        # it, a few cm off the route swung the walker at the arc's yaw rate (0.9 rad/s at 1 m/s, first away from
+        # the turn), and characters under 1.7 m fell at the corner (1.4 m man, 1.6 m man, 1.62 m woman: 4 of 8
+        # walks of waypoints_0 / waypoints_1, seeds 0-3; none now)
+        r_arc, d_arc = self._arc_ahead(look)
         if r_arc > 0.0:
-            look = min(look, ARC_LOOKAHEAD * r_arc)
+            look = min(look, d_arc + ARC_LOOKAHEAD * r_arc)
         self._r_turn = r_arc if r_arc > 0.0 else lim.turn_radius_m
         self._w_max = lim.yaw_rate_arc_max if r_arc > 0.0 else lim.yaw_rate_walk_max
         target, at_end = self._lookahead_point(look)

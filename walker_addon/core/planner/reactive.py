@@ -33,7 +33,10 @@ CORNER_SLACK_M = 0.05  # how far outside a bend of the route the walker may swin
 SHARP_CURVE_SPEED = 0.45  # m/s: a bend tighter than the gait's turning radius is walked this fast
 TIGHT_SPEED = 0.6  # m/s: a stretch of the route closer to obstacles than the comfortable clearance
 TIGHT_PAD_M = 0.5  # ... and this much of the route before and after it
-ARC_LOOKAHEAD = 1.6  # on a tight arc of the route the lookahead is this many times the arc's radius (< 2)
+# on a tight arc of the route the lookahead is this many times the arc's radius (< 2; 1.6 until session 17: the 1.5 m
+# woman fell at waypoints_0's corners in both seeds 0-1, and the suite's walks by the default walker and eight other
+# characters were otherwise the same)
+ARC_LOOKAHEAD = 1.3
 # ... and the target may be this much further aside before turning on the spot
 ARC_TIP_EXTRA = math.radians(30.0)
 
@@ -395,7 +398,7 @@ class Navigator:
 
         look = 0.6 + 0.5 * v_now
         # a tight arc ahead (a sharp waypoint corner): steered on a short lookahead (ARC_LOOKAHEAD x the
-        # arc's radius: the target then lies ~50 deg off the heading on the arc, pure pursuit's curvature is
+        # arc's radius: the target then lies ~40 deg off the heading on the arc, pure pursuit's curvature is
         # the arc's) with the arc's yaw rate, at the arc's speed. While the arc still lies ahead the target is as
         # far into it, not that close to the walker: steered on the short lookahead along the straight before
         # it, a few cm off the route swung the walker at the arc's yaw rate (0.9 rad/s at 1 m/s, first away from

@@ -402,8 +402,8 @@ class Navigator:
         # the arc's) with the arc's yaw rate, at the arc's speed. While the arc still lies ahead the target is as
         # far into it, not that close to the walker: steered on the short lookahead along the straight before
         # it, a few cm off the route swung the walker at the arc's yaw rate (0.9 rad/s at 1 m/s, first away from
-        # the turn), and characters under 1.7 m fell at the corner (1.4 m man, 1.6 m man, 1.62 m woman: 4 of 8
-        # walks of waypoints_0 / waypoints_1, seeds 0-3; none now)
+        # the turn), and characters under 1.7 m fell at the corner (the 1.4 m man, 1.6 m man and 1.62 m woman each
+        # in 4 of their 8 walks of waypoints_0 / waypoints_1, seeds 0-3; none now)
         r_arc, d_arc = self._arc_ahead(look)
         if r_arc > 0.0:
             look = min(look, d_arc + ARC_LOOKAHEAD * r_arc)

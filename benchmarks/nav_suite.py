@@ -1,9 +1,12 @@
 """The navigation scenario suite through the full physics simulation (issue: navigation).
 
     uv run python -m benchmarks.nav_suite [--seed 0] [--seeds N] [--jobs 2] [--only CATEGORY]
+        [--height M] [--mass KG] [--sex male|female]
 
 ``--seeds N`` runs the suites of seeds 0..N-1 (other random fields and goals, other start perturbations)
-and prints the totals over all of them.
+and prints the totals over all of them. ``--height`` / ``--mass`` / ``--sex`` walk every scenario with another
+character (the suite's is the default 1.75 m, 70 kg man): docs/method.md's tables of other characters were
+measured so, with ``--seeds 2``.
 
 For each category of :func:`walker_addon.core.planner.suite.make_suite` (goals at bearings 0-180 deg both
 sides, one obstacle on the line, walls, obstacles near start or goal, random fields, U-traps, unreachable
@@ -61,14 +64,27 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", default=None)
     ap.add_argument("--seeds", type=int, default=None, help="run the suites of seeds 0..N-1 together")
+    ap.add_argument(
+        "--height", type=float, default=None, help="walk every scenario with a character this tall (m)"
+    )
+    ap.add_argument("--mass", type=float, default=None, help="... of this mass (kg)")
+    ap.add_argument("--sex", choices=("male", "female"), default=None, help="... of this sex")
     args = ap.parse_args()
+    walker = {
+        k: v
+        for k, v in (("height_m", args.height), ("mass_kg", args.mass), ("sex", args.sex))
+        if v is not None
+    }
     seeds = list(range(args.seeds)) if args.seeds else [args.seed]
     suite = []
     for sd in seeds:
         for e in make_suite(sd):
             if args.only is None or e["category"] == args.only:
                 name = e["name"] if len(seeds) == 1 else f"{e['name']}@{sd}"
-                suite.append({**e, "name": name, "suite_seed": sd})
+                scn = e["scenario"]
+                if walker:
+                    scn = {**scn, "walker": {**scn.get("walker", {}), **walker}}
+                suite.append({**e, "scenario": scn, "name": name, "suite_seed": sd})
     with mp.Pool(args.jobs) as pool:
         rows = pool.map(run_entry, suite)
     by = defaultdict(list)

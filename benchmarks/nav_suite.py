@@ -5,8 +5,9 @@
 
 ``--seeds N`` runs the suites of seeds 0..N-1 (other random fields and goals, other start perturbations)
 and prints the totals over all of them. ``--height`` / ``--mass`` / ``--sex`` walk every scenario with another
-character (the suite's is the default 1.75 m, 70 kg man): docs/method.md's tables of other characters were
-measured so, with ``--seeds 2``.
+character (the suite's is the default 1.75 m, 70 kg man): with ``--seeds 2`` each row of docs/method.md's table of
+other characters of session 17 is what it prints (session 16's table was measured the same way by a script outside
+the repository).
 
 For each category of :func:`walker_addon.core.planner.suite.make_suite` (goals at bearings 0-180 deg both
 sides, one obstacle on the line, walls, obstacles near start or goal, random fields, U-traps, unreachable

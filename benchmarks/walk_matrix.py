@@ -1,12 +1,15 @@
 """Straight walks over speeds and body sizes: speed tracking, heading, gait figures and joint-curve shapes.
 
     uv run python -m benchmarks.walk_matrix [--seconds 60] [--seeds 0 3] [--jobs 2]
+        [--speeds 0.6 1.0 1.4] [--heights 1.5 1.75 1.9] [--step-length-scale 1.0]
 
 For each of 0.6 / 1.0 / 1.4 m/s x 1.5 / 1.75 / 1.9 m (mass 70 kg x (height / 1.75 m)^2) and each seed it
 walks straight ahead and prints: outcome, mean speed after 3 s over the commanded speed, heading deviation of
 the walked line, stance and double-support %, flight % (no foot down), cadence, step length and the correlation
 of the knee, hip and ankle curves with the normative ones (Schwartz 2008). The last line gives the falls, the
-worst speed ratio and the medians.
+worst speed ratio and the medians. ``--step-length-scale`` walks every case with that stride style (docs/method.md,
+"Long strides", is ``--seconds 40 --seeds 0 1 2 --speeds 0.6 0.8 1.0 1.2 1.4 --heights 1.4 1.5 1.75 1.9 2.1`` at
+1.1, 1.2 and 1.3).
 """
 
 from __future__ import annotations
@@ -32,23 +35,29 @@ GAIT_KEYS = (
 )
 
 
-def walker_doc(height: float, speed: float) -> dict:
-    """The scenario's walker of this height (mass 70 kg x (height / 1.75 m)^2) at this speed."""
-    return {"speed_mps": speed, "height_m": height, "mass_kg": 70.0 * (height / 1.75) ** 2}
+def walker_doc(height: float, speed: float, stride: float = 1.0) -> dict:
+    """The scenario's walker of this height (mass 70 kg x (height / 1.75 m)^2) at this speed (and ``stride``: the
+    style's step_length_scale, if not 1)."""
+    doc = {"speed_mps": speed, "height_m": height, "mass_kg": 70.0 * (height / 1.75) ** 2}
+    if stride != 1.0:
+        doc["step_length_scale"] = stride
+    return doc
 
 
-def check_walker(ap: argparse.ArgumentParser, height: float, speed: float) -> None:
+def check_walker(ap: argparse.ArgumentParser, height: float, speed: float, stride: float = 1.0) -> None:
     """Refuse a walker the scenario format refuses, in one line and before any worker starts (exit 2)."""
     try:
-        parse_scenario({"version": 1, "walker": walker_doc(height, speed)})
+        parse_scenario({"version": 1, "walker": walker_doc(height, speed, stride)})
     except ScenarioError as e:
         ap.error(str(e))
 
 
-def run_case(case: tuple[float, float, float, int]) -> dict:
-    speed, height, seconds, seed = case
+def run_case(case: tuple[float, ...]) -> dict:
+    """One walk: (speed, height, seconds, seed[, stride])."""
+    speed, height, seconds, seed, *more = case
+    stride = more[0] if more else 1.0
     scenario = parse_scenario(
-        {"version": 1, "seed": seed, "walker": walker_doc(height, speed), "max_time_s": seconds}
+        {"version": 1, "seed": int(seed), "walker": walker_doc(height, speed, stride), "max_time_s": seconds}
     )
     s = Simulation(scenario).run().summary
     g = s["gait"]
@@ -68,8 +77,15 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=60.0)
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--speeds", type=float, nargs="+", default=list(SPEEDS))
+    ap.add_argument("--heights", type=float, nargs="+", default=list(HEIGHTS))
+    ap.add_argument("--step-length-scale", type=float, default=1.0, help="the style's stride (0.7-1.3)")
     args = ap.parse_args()
-    cases = [(v, h, args.seconds, sd) for sd in args.seeds for v in SPEEDS for h in HEIGHTS]
+    for v in args.speeds:
+        for h in args.heights:
+            check_walker(ap, h, v, args.step_length_scale)
+    k = args.step_length_scale
+    cases = [(v, h, args.seconds, sd, k) for sd in args.seeds for v in args.speeds for h in args.heights]
     with mp.Pool(args.jobs) as pool:
         rows = pool.map(run_case, cases)
     print("speed height seed status   v/v_cmd head_deg stance ds flight cadence step  knee_r hip_r ankle_r")

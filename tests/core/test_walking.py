@@ -24,8 +24,10 @@ def _scenario(
     seed: int = 0,
     mass: float | None = None,
     sex: str | None = None,
+    stride: float | None = None,
 ):
-    """A straight walk; the mass by default grows with the height squared (70 kg at 1.75 m)."""
+    """A straight walk; the mass by default grows with the height squared (70 kg at 1.75 m); ``stride`` is the
+    style's step_length_scale."""
     walker = {
         "speed_mps": speed,
         "height_m": height,
@@ -33,6 +35,8 @@ def _scenario(
     }
     if sex is not None:
         walker["sex"] = sex
+    if stride is not None:
+        walker["step_length_scale"] = stride
     return parse_scenario({"version": 1, "seed": seed, "walker": walker, "max_time_s": seconds})
 
 
@@ -104,6 +108,19 @@ def test_small_brisk_walker_slows_down_when_it_staggers(seed):
     assert s["status"] == "timeout" and not s["fell"], s["message"]
     assert sim.controller.cautions >= 1
     assert s["mean_speed_mps"] >= 0.93 * 1.15, s["mean_speed_mps"]
+
+
+@pytest.mark.parametrize(
+    ("speed", "height", "seed", "floor"), [(1.0, 1.75, 1, 0.95), (1.2, 1.75, 0, 0.95), (1.4, 1.5, 0, 0.83)]
+)
+def test_long_strides_keep_the_speed(speed, height, seed, floor):
+    """Strides asked 1.3 x the norm's: the plan's steps are at most gait.STRIDE_MAX_L leg lengths, and the speed
+    scale's faster plan steps quicker rather than longer (controller.STRIDE_HOLD). Before, the plan's step time sat
+    at its ceiling, the scale lengthened the steps to 0.9-1 leg lengths, and these walks fell (1.0 m/s, 1.4 m/s) or
+    made 0.75 of the command (1.2 m/s); the same character at the norm's stride makes 0.99 / 0.99 / 0.92."""
+    s = _walk(speed, height, seconds=40.0, seed=seed, stride=1.3).summary
+    assert s["status"] == "timeout" and not s["fell"], s["message"]
+    assert s["mean_speed_mps"] >= floor * speed, s["mean_speed_mps"]
 
 
 @pytest.mark.parametrize(("speed", "seed"), [(0.9, 2), (1.0, 0)])

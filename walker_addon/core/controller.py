@@ -332,6 +332,15 @@ MAX_SPEED_STEP_S = 0.47
 CAUTION_VY = 0.11
 CAUTION_S = 3.0
 CAUTION_SPEED = 0.7
+# A stride asked longer than the norm (the style's step_length_scale over 1): the speed scale's faster plan keeps the
+# set point's stride and steps quicker. From about 1.0 m/s (1.75 m) up such a plan's step time is at its ceiling
+# (gait.MAX_STEP_TIME_S), so a faster plan could only lengthen its steps, which the walker does not take: it walked
+# slower, the scale rose to its cap and the plan's steps grew to 0.9-1 leg lengths (falls). Measured with 40 s walks
+# of 1.4-2.1 m at 0.6-1.4 m/s, 1.1-1.3 x the norm, seeds 0-2 (docs/method.md, "Long strides"), with gait.STRIDE_MAX_L:
+# falls 8 -> 0 of 225, and 1.3 x at 1.0 / 1.2 / 1.4 m/s from 0.805 / 0.765 / 0.676 of the command (medians) to 0.995 /
+# 0.985 / 0.965; the bound alone made 0.978 / 0.984 / 0.939 (1.5-1.9 m). Every walk asked for the norm's stride or
+# shorter is the same bit for bit.
+STRIDE_HOLD = True
 # Brisk walking pushes off too (PUSH_VHAT up to 0.56, fading out by 0.59 sqrt(g x leg length); before, from 0.44 to
 # 0.47), with two bounds: the trailing heel rises before toe-off only as high as without the push-off
 # (HEEL_RISE_MAX, 27.4 deg) from PUSH_BRISK_VHAT[1] up, fading from PUSH_HEEL_RISE's 35 deg over PUSH_BRISK_VHAT (of the
@@ -733,7 +742,7 @@ class WalkController:
         self._fast, self._ff = self._fast_share(), self._ff_share()
         v_plan = self.speed * self.scale_now
         if v_plan != self._plan_v:  # the same speed (steady walking): the same plan
-            self._plan_v, self._plan = v_plan, step_plan(v_plan, self.L, self.length_scale)
+            self._plan_v, self._plan = v_plan, self._adapted_plan(v_plan)
         plan = self._plan
         if self._on_spot():
             plan = replace(
@@ -1131,6 +1140,17 @@ class WalkController:
         self._nominal_next = (self.plan_steps[0].x, self.plan_steps[0].y)
         f0 = self.plan_steps[0]
         self.swing_target = Foot(f0.x, f0.y, f0.yaw, f0.roll)
+
+    def _adapted_plan(self, v_plan: float) -> StepPlan:
+        """The step plan for ``v_plan``: the set point times the learnt speed scale. With a stride asked longer than
+        the norm, a plan faster than the set point keeps the set point's stride and steps quicker (STRIDE_HOLD)."""
+        plan = step_plan(v_plan, self.L, self.length_scale)
+        if STRIDE_HOLD and self.length_scale > 1.0 and 0.0 < self.speed < v_plan:
+            s = step_plan(self.speed, self.L, self.length_scale).step_length_m
+            if plan.step_length_m > s:
+                t = max(MIN_STEP_TIME_S, s / v_plan)
+                plan = StepPlan(v_plan * t, t, plan.double_support_s * t / plan.step_time_s)
+        return plan
 
     def _adapt_speed(self, m: Measured) -> None:
         prev, self._td_com = self._td_com, (m.com[0], m.com[1], m.t)

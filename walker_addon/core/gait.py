@@ -19,6 +19,11 @@ FROUDE_PREFERRED = 0.18
 STEP_LEN_PREFERRED = 0.76  # leg lengths, at the preferred Froude number
 MIN_STEP_TIME_S = 0.45
 MAX_STEP_TIME_S = 0.65  # slow walks step more often (long steps let the sideways sway grow)
+# A stride asked longer than the norm (length_scale > 1) is at most this many leg lengths (and never shorter than the
+# norm): the walker's real steps stay under ~0.72 leg lengths whatever it is asked for, and plans of 0.85-1.04 leg
+# lengths (1.3 x the norm at 1.3-1.5 m/s) left it 15-35 % slower than asked and falling (see docs/method.md,
+# session 18).
+STRIDE_MAX_L = 0.8
 HORIZONTAL_END = 0.8  # swing fraction by which the foot has come forward (it then sets down)
 
 
@@ -38,7 +43,10 @@ def step_plan(speed_mps: float, leg_length_m: float, length_scale: float = 1.0) 
     v = max(0.0, speed_mps)
     v_hat = v / math.sqrt(G * leg_length_m)
     v_pref = math.sqrt(FROUDE_PREFERRED)
-    s = STEP_LEN_PREFERRED * leg_length_m * math.sqrt(max(v_hat, 1e-9) / v_pref) * length_scale
+    s_norm = STEP_LEN_PREFERRED * leg_length_m * math.sqrt(max(v_hat, 1e-9) / v_pref)
+    s = s_norm * length_scale
+    if length_scale > 1.0:
+        s = max(s_norm, min(s, STRIDE_MAX_L * leg_length_m))
     if v > 1e-6:
         t = min(MAX_STEP_TIME_S, max(MIN_STEP_TIME_S, s / v))
     else:

@@ -79,7 +79,10 @@ class WalkerSettings(bpy.types.PropertyGroup):
     )
     step_length_scale: FloatProperty(  # type: ignore[valid-type]
         name="Step Length",
-        description="Stride length relative to the human normal for this speed and leg length (1 = normal)",
+        description=(
+            "Stride length relative to the human normal for this speed and leg length (1 = normal). Shorter strides "
+            "step quicker; above 1 the balance keeps the real steps close to the normal length"
+        ),
         default=_W.step_length_scale,
         min=0.7,
         max=1.3,

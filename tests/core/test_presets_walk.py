@@ -64,7 +64,8 @@ def test_brisk_preset_on_the_smallest_character(seed):
     """The "brisk" preset (1.5 m/s) on a 1.4 m character of the preset's 70 kg: walked at his fastest set point, 0.505
     sqrt(g x leg length) = 1.37 m/s, his steps took 0.453 s (the gait's quickest is 0.45 s) and he fell in 4 of 8 seeds
     (both of these) and stalled in 1. His fastest set point is now the speed whose step takes 0.47 s, 1.27 m/s
-    (controller.MAX_SPEED_STEP_S): none of the 8 falls, and every one walks at 1.09-1.2 m/s."""
+    (controller.MAX_SPEED_STEP_S): none of the 8 falls, and every one walks at 1.09-1.2 m/s (1.17-1.21 m/s since the
+    brisk step height's bound, controller.FAST_CLEARANCE_MAX_L)."""
     walker = {**preset_walker(PRESETS / "brisk.py"), "height_m": 1.4}
     s = (
         Simulation(parse_scenario({"version": 1, "seed": seed, "walker": walker, "max_time_s": 60.0}))
@@ -74,3 +75,20 @@ def test_brisk_preset_on_the_smallest_character(seed):
     assert s["status"] == "timeout" and not s["fell"], s["message"]
     assert 1.25 < s["max_speed_mps"] < 1.3, s["max_speed_mps"]
     assert s["mean_speed_mps"] >= 0.85 * s["max_speed_mps"], (s["mean_speed_mps"], s["max_speed_mps"])
+
+
+@pytest.mark.parametrize(
+    ("height", "mass", "sex", "seed"), [(1.5, 51.75, "male", 0), (1.5, 67.5, "female", 3)]
+)
+def test_high_step_in_brisk_walking_on_short_legs(height, mass, sex, seed):
+    """A 0.12 m step at 1.5 m/s (brisk for 1.5 m: quick steps) is walked at most 0.1 leg lengths high
+    (controller.FAST_CLEARANCE_MAX_L). Before, both walks fell (1.4-1.5 m characters asked for 0.1-0.12 m fell in 10 of
+    48 walks at 1.5 m/s, 3 now)."""
+    walker = {"speed_mps": 1.5, "height_m": height, "mass_kg": mass, "sex": sex, "step_height_m": 0.12}
+    s = (
+        Simulation(parse_scenario({"version": 1, "seed": seed, "walker": walker, "max_time_s": 60.0}))
+        .run()
+        .summary
+    )
+    assert s["status"] == "timeout" and not s["fell"], s["message"]
+    assert s["mean_speed_mps"] >= 0.7 * 1.5, s["mean_speed_mps"]

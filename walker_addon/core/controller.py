@@ -371,6 +371,14 @@ CLEARANCE_MIN_M = (0.07, 0.08)
 # the navigation suite's scenarios (seeds 0-1) walked by men of 2.0 / 2.1 m: 103 / 103 of 108 -> 105 / 105 (every
 # waypoints_1 walk fell before); 2.0-2.1 m straight at 0.6-1.6 m/s (36 walks): no falls either way, 0-0.3 % faster.
 CLEARANCE_MIN_L = 0.076
+# ... and in brisk walking (the FAST_* share) at most FAST_CLEARANCE_MAX_L leg lengths, or the brisk floor
+# (CLEARANCE_MIN_M[1]) if that is higher: short characters asked for a high step at a brisk pace, whose steps are
+# quick, walked slower and fell. Measured with 60 s walks at 1.5 m/s, seeds 0-7 (docs/method.md, "High steps in brisk
+# walking"): men of 1.4 / 1.5 m (BMI 23) and a 1.5 m woman (BMI 30) asked for 0.1 / 0.12 m fell in 10 of 48 walks, 3
+# now; the shipped "brisk" preset (0.1 m) on 1.4-2.1 m men and women of BMI 18-36 (seeds 0-1, 30 s) in 2 of 96, none
+# now. The 1.75 m man's walks lose nothing (0.878 / 0.867 -> 0.882 / 0.880 of the command). Walks asked for 0.08 m
+# or less, and walks slower than brisk, are the same bit for bit.
+FAST_CLEARANCE_MAX_L = 0.1
 
 
 def mix(a: float, b: float, k: float) -> float:
@@ -1436,9 +1444,12 @@ class WalkController:
             lx, ly, lz, lyaw, lpitch = self._toe_pivot(self.feet[sw], mix(lpitch, th_to, self._push))
             lz += TOE_OFF_LIFT * self._push
         tgt = self.swing_target or self.feet[sw]
-        c = max(
-            self.clearance, mix(CLEARANCE_MIN_M[0], CLEARANCE_MIN_M[1], self._fast), CLEARANCE_MIN_L * self.L
-        )
+        floor = max(mix(CLEARANCE_MIN_M[0], CLEARANCE_MIN_M[1], self._fast), CLEARANCE_MIN_L * self.L)
+        c = max(self.clearance, floor)
+        if self._fast > 0.0 and c > floor:
+            # brisk walking: a step higher than FAST_CLEARANCE_MAX_L leg lengths is walked that high (never lower
+            # than the brisk floor, CLEARANCE_MIN_M[1])
+            c = mix(c, min(c, max(floor, CLEARANCE_MIN_M[1], FAST_CLEARANCE_MAX_L * self.L)), self._fast)
         keys = swing_keys((lx, ly), (tgt.x, tgt.y), lz, self.b.ankle_height, c)
         # forwards by 85 % of the swing, then straight down: the foot never scuffs the floor moving
         x, y = interpolate_xy(keys, min(1.0, u / SWING_FORWARD_END))

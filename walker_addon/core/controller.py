@@ -516,7 +516,8 @@ class WalkController:
         self.arm_scale = style.arm_swing_scale
         self.length_scale = style.step_length_scale
         # the last step plan and the speed it is for
-        self._plan_v, self._plan = 0.0, step_plan(0.0, self.L, self.length_scale)
+        self._plan_v: float | tuple[float, float] = 0.0
+        self._plan = step_plan(0.0, self.L, self.length_scale)
         self.tel = GaitTelemetry()
         self.speed = 0.0
         self.cmd_speed = 0.0
@@ -749,8 +750,10 @@ class WalkController:
         # the brisk-walking and angular-momentum shares, read several times in the tick
         self._fast, self._ff = self._fast_share(), self._ff_share()
         v_plan = self.speed * self.scale_now
-        if v_plan != self._plan_v:  # the same speed (steady walking): the same plan
-            self._plan_v, self._plan = v_plan, self._adapted_plan(v_plan)
+        # the same speed (steady walking): the same plan (a stride longer than the norm's depends on the set point too)
+        key = v_plan if self.length_scale <= 1.0 else (v_plan, self.speed)
+        if key != self._plan_v:
+            self._plan_v, self._plan = key, self._adapted_plan(v_plan)
         plan = self._plan
         if self._on_spot():
             plan = replace(

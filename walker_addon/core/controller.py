@@ -1452,7 +1452,7 @@ class WalkController:
         if self._fast > 0.0 and c > floor:
             # brisk walking: a step higher than FAST_CLEARANCE_MAX_L leg lengths is walked that high (never lower
             # than the brisk floor, CLEARANCE_MIN_M[1])
-            c = mix(c, min(c, max(floor, CLEARANCE_MIN_M[1], FAST_CLEARANCE_MAX_L * self.L)), self._fast)
+            c = mix(c, min(c, max(CLEARANCE_MIN_M[1], FAST_CLEARANCE_MAX_L * self.L)), self._fast)
         keys = swing_keys((lx, ly), (tgt.x, tgt.y), lz, self.b.ankle_height, c)
         # forwards by 85 % of the swing, then straight down: the foot never scuffs the floor moving
         x, y = interpolate_xy(keys, min(1.0, u / SWING_FORWARD_END))

@@ -21,8 +21,8 @@ MIN_STEP_TIME_S = 0.45
 MAX_STEP_TIME_S = 0.65  # slow walks step more often (long steps let the sideways sway grow)
 # A stride asked longer than the norm (length_scale > 1) is at most this many leg lengths (and never shorter than the
 # norm): the walker's real steps stay under ~0.72 leg lengths whatever it is asked for, and plans of 0.85-1.04 leg
-# lengths (1.3 x the norm at 1.3-1.5 m/s) left it 15-35 % slower than asked and falling (see docs/method.md,
-# session 18).
+# lengths (1.3 x the norm at 1.3-1.5 m/s) left it 15-35 % slower than asked and falling (docs/method.md, "Long
+# strides").
 STRIDE_MAX_L = 0.8
 HORIZONTAL_END = 0.8  # swing fraction by which the foot has come forward (it then sets down)
 

@@ -134,6 +134,7 @@ def main() -> None:
         "step_length_m",
         "peak_swing_knee_flexion_deg",
         "foot_slide_m_per_stance",
+        "flat_foot_slide_m_per_stance",
         "flight_pct",
         "hip_r",
         "knee_r",

@@ -113,3 +113,37 @@ def test_high_frame_rates_record_every_frame_and_replay(fps):
     assert res.n_frames == int(1.5 * fps) + 1
     assert np.allclose(np.diff(res.frame_time), 1 / fps, atol=res.meta["timestep"])
     assert replay(res).identical
+
+
+def _pitch_quat(deg: float) -> list[float]:
+    """w, x, y, z of a rotation by ``deg`` about y (a foot pitching)."""
+    import math
+
+    h = math.radians(deg) / 2.0
+    return [math.cos(h), 0.0, math.sin(h), 0.0]
+
+
+def test_flat_foot_slide_counts_skating_not_the_heel_and_toe_rolls():
+    """A stance that rolls over the heel and off the toes without sliding has no flat-foot slide, although its
+    ankle travels; a flat foot that slides 3 cm has 3 cm; arrays of the wrong shape are refused with their
+    shapes named."""
+    import numpy as np
+
+    from walker_addon.core.metrics import flat_foot_slide
+
+    n = 20
+    stance = np.zeros((n, 2), dtype=bool)
+    stance[2:18, 0] = True
+    pitch = np.zeros(n)
+    pitch[2:5] = [-15.0, -10.0, -6.0]  # heel strike: toes up, rolling down
+    pitch[14:18] = [6.0, 12.0, 20.0, 30.0]  # heel rise
+    pos = np.zeros((n, 2, 3))
+    pos[:, 0, 0] = np.where(pitch < -4.0, 0.01 * pitch / 15.0, np.where(pitch > 4.0, 0.004 * pitch, 0.0))
+    quat = np.array([[_pitch_quat(p), _pitch_quat(0.0)] for p in pitch])
+    still = flat_foot_slide(stance, stance, pos, quat)
+    assert still == 0.0
+    slid = pos.copy()
+    slid[5:14, 0, 0] = np.linspace(0.0, 0.03, 9)  # the flat foot slides 3 cm
+    assert abs(flat_foot_slide(stance, stance, slid, quat) - 0.03) < 1e-9
+    with pytest.raises(ValueError, match=r"foot_quat \(20, 2\).*\(20, 2, 4\)"):
+        flat_foot_slide(stance, stance, pos, quat[:, :, 0])

@@ -234,6 +234,9 @@ def test_walk_is_human_in_its_timing_and_joint_curves():
     assert g["hip_r"] >= 0.9 and g["knee_r"] >= 0.88 and g["ankle_r"] >= 0.75, g
     assert g["peak_swing_knee_flexion_deg"] >= 45.0, g
     assert 80.0 <= g["cadence_spm"] <= 130.0, g
+    # feet do not skate: flat on the ground, the ankle stays within 2.5 cm of where the sole first lay flat
+    # (1.5 cm today at 30 fps; the foot rocks a few degrees on its soft contact)
+    assert g["flat_foot_slide_m_per_stance"] <= 0.025, g
 
 
 def _foot_pitch_deg(res, side: str) -> np.ndarray:

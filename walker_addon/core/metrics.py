@@ -56,6 +56,50 @@ def _heel_strikes(contact: np.ndarray) -> np.ndarray:
     return np.nonzero(c[1:] & ~c[:-1])[0] + 1
 
 
+FLAT_DEG = 5.0  # a sole within this of level is flat on the ground
+
+
+def flat_foot_slide(
+    stance: np.ndarray, contact: np.ndarray, foot_pos: np.ndarray, foot_quat: np.ndarray
+) -> float | None:
+    """Median over stance phases of how far the ankle gets from where it was when the sole first lay flat, while
+    the sole is flat on the ground (m).
+
+    The foot slide figure of :func:`gait_metrics` is the ankle's whole path in contact: it counts the heel rocker
+    and the heel rise (the ankle swinging about the heel, then the toes) as well as sliding, and it grows with the
+    frame rate wherever the foot trembles. Flat on the ground (touching it, the sole within FLAT_DEG of level) the
+    ankle moves only as far as the foot slides or rocks: this is the skating an animator sees. The largest
+    distance from the first flat frame does not grow with the frame rate.
+    ``stance`` and ``contact`` (frames, 2) bool: the stance phases (debounced) and the raw contact flags;
+    ``foot_pos`` (frames, 2, 3); ``foot_quat`` (frames, 2, 4) w, x, y, z."""
+    n = len(stance)
+    if contact.shape != (n, 2) or foot_pos.shape != (n, 2, 3) or foot_quat.shape != (n, 2, 4):
+        raise ValueError(
+            f"stance {stance.shape}, contact {contact.shape}, foot_pos {foot_pos.shape}, foot_quat "
+            f"{foot_quat.shape}: expected ({n}, 2), ({n}, 2), ({n}, 2, 3), ({n}, 2, 4)"
+        )
+    x, y = foot_quat[..., 1], foot_quat[..., 2]
+    z_up = 1.0 - 2.0 * (x * x + y * y)  # the vertical component of the sole's normal
+    flat = contact.astype(bool) & (z_up >= math.cos(math.radians(FLAT_DEG)))
+    slides = []
+    for s in (0, 1):
+        c = stance[:, s].astype(bool)
+        i = 0
+        while i < n:
+            if not c[i]:
+                i += 1
+                continue
+            j = i
+            while j < n and c[j]:
+                j += 1
+            f = np.nonzero(flat[i:j, s])[0] + i
+            if len(f) >= 2:
+                d = foot_pos[f, s, :2] - foot_pos[f[0], s, :2]
+                slides.append(float(np.max(np.hypot(d[:, 0], d[:, 1]))))
+            i = j
+    return float(np.median(slides)) if slides else None
+
+
 def gait_metrics(
     frame_time: np.ndarray,
     qpos: np.ndarray,
@@ -63,10 +107,13 @@ def gait_metrics(
     foot_pos: np.ndarray,
     joint_qadr: dict[str, int],
     skip_s: float = 3.0,
+    foot_quat: np.ndarray | None = None,
 ) -> dict[str, Any]:
     """Stance %, double support %, cadence, step length, peak swing knee flexion, foot slide per stance
     and the correlation of the hip/knee/ankle sagittal curves with the normative ones (left leg).
-    Only the part after ``skip_s`` seconds (the start) and before the walker stops is used."""
+    With ``foot_quat`` (frames, 2, 4: the left and right feet's w, x, y, z), also the flat-foot slide
+    (:func:`flat_foot_slide`). Only the part after ``skip_s`` seconds (the start) and before the walker stops is
+    used."""
     out: dict[str, Any] = {}
     keep = frame_time >= skip_s
     if keep.sum() < 30:
@@ -117,6 +164,8 @@ def gait_metrics(
                         slides.append(float(np.sum(np.hypot(*np.diff(seg, axis=0).T))))
                 start = None
     out["foot_slide_m_per_stance"] = float(np.median(slides)) if slides else None
+    if foot_quat is not None:
+        out["flat_foot_slide_m_per_stance"] = flat_foot_slide(fc, raw, fp, foot_quat[keep])
     # sagittal curves, time-normalised per cycle, averaged
     norm = normative_curves()
     grid = norm["pct"] / 100.0
@@ -166,7 +215,10 @@ def summarize(sim, res) -> dict[str, Any]:
     com = res.com
     path = float(np.sum(np.hypot(*np.diff(com[:, :2], axis=0).T))) if len(com) > 1 else 0.0
     qadr = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j): int(m.jnt_qposadr[j]) for j in range(m.njnt)}
-    gm = gait_metrics(res.frame_time, res.qpos, res.foot_contact, res.foot_pos, qadr)
+    feet = [sim.foot_ids["l"], sim.foot_ids["r"]]
+    gm = gait_metrics(
+        res.frame_time, res.qpos, res.foot_contact, res.foot_pos, qadr, foot_quat=res.body_xquat[:, feet]
+    )
     curves = {k: gm.pop(k) for k in list(gm) if k.endswith("_curve_deg")}
     # speed after the first steps, while walking: COM displacement over time between 3 s and the stop
     t = res.frame_time

@@ -15,6 +15,9 @@ from functools import cache
 from pathlib import Path
 
 DATA_DIR = Path(__file__).with_name("data")
+# The walker's strength (its torque limits and servo stiffness, character.torque_limits / servo_gains) grows with its
+# mass up to this, and stops growing there.
+STRENGTH_MASS_KG = 90.0
 
 
 @cache

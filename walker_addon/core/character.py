@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from .anthropometry import Body, body_dimensions
+from .anthropometry import STRENGTH_MASS_KG, Body, body_dimensions
 from .scenario import BoxObstacle, CylinderObstacle, Obstacle, PolygonObstacle, WalkerParams
 
 SIDES = ("l", "r")
@@ -75,7 +75,6 @@ RANGES_DEG = {
 }
 # Peak torques (N*m) of a strong adult; the walker gets a share that grows with its mass up to STRENGTH_MASS_KG (see
 # torque_limits).
-STRENGTH_MASS_KG = 90.0
 MAX_TORQUE_NM = {
     "hip": 250.0,
     "knee": 250.0,

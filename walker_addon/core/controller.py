@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-from .anthropometry import Body
+from .anthropometry import STRENGTH_MASS_KG, Body
 from .gait import (
     MAX_STEP_TIME_S,
     MIN_STEP_TIME_S,
@@ -341,6 +341,20 @@ CAUTION_SPEED = 0.7
 # 0.985 / 0.965; the bound alone made 0.978 / 0.984 / 0.939 (1.5-1.9 m). Every walk asked for the norm's stride or
 # shorter is the same bit for bit.
 STRIDE_HOLD = True
+# The stance ankle is run as a torque set point (the centre-of-pressure law), so nothing held the sole flat: once it
+# tipped onto an edge (its heel corner, the toes up after a late landing) it turned freely under the leg, up to 24-62
+# deg, and the body fell sideways over it. Now a sole tipped sideways more than FOOT_FLAT_DEADBAND (rad) is turned
+# back by the ankle with FOOT_FLAT_K body weights x leg length (of at most STRENGTH_MASS_KG, as the servos) per radian
+# beyond it, as the evertors and invertors do; walking straight only (FOOT_FLAT_YAW_MAX, rad/s: at a sharp waypoint corner a 1.6 m man fell with it). Walks
+# whose soles never tip that far are the same bit for bit. Measured with 60 s walks (docs/method.md, "A sole that
+# tips onto its edge"): men of 1.4 and 1.45 m, 45 / 60 / 72 / 90 kg, at 1.1 / 1.2 / 1.3 m/s, seeds 0-17 (432
+# walks): falls 24 -> 10; women of 1.4 and 1.45 m, 60 / 80 kg, at 0.9 / 1.0 / 1.1 m/s, seeds 0-23 (288): 10 -> 11.
+# Tried: 0.6 over 3 deg (11 falls of 72 men against 6), 0.2 over 0.1 rad (9 of 288 against 16), 0.2 over 0.15 rad
+# (14 of 288), 0.5 over 0.1 rad (as 0.3 for men, women 5 of 96 against 2). The walks are chaotic: the same gain
+# written as a share of the ankle servo's stiffness (0.1253, the same to 3e-4) made other seeds of two tests fall.
+FOOT_FLAT_K = 0.3
+FOOT_FLAT_DEADBAND = 0.1
+FOOT_FLAT_YAW_MAX = 0.03
 # Brisk walking pushes off too (PUSH_VHAT up to 0.56, fading out by 0.59 sqrt(g x leg length); before, from 0.44 to
 # 0.47), with two bounds: the trailing heel rises before toe-off only as high as without the push-off
 # (HEEL_RISE_MAX, 27.4 deg) from PUSH_BRISK_VHAT[1] up, fading from PUSH_HEEL_RISE's 35 deg over PUSH_BRISK_VHAT (of the
@@ -418,6 +432,8 @@ class Measured:
     angmom: tuple[float, float, float] = (0.0, 0.0, 0.0)
     # each foot's pitch in the world (toes down positive)
     foot_pitch: dict[str, float] = field(default_factory=lambda: {"l": 0.0, "r": 0.0})
+    # and its roll (its left edge up positive)
+    foot_roll: dict[str, float] = field(default_factory=lambda: {"l": 0.0, "r": 0.0})
 
 
 @dataclass
@@ -481,6 +497,7 @@ class WalkController:
         self.zmp_now = (0.0, 0.0)
         self.style = style
         self.L = body.leg_length
+        self._mgl = min(body.mass, STRENGTH_MASS_KG) * G * body.leg_length  # as the servos' gains scale
         self.v_unit = math.sqrt(G * self.L)  # m/s: speeds in sqrt(g x leg length) are over this
         self.leg = body.thigh.length + body.shank.length
         self.z_pelvis = body.hip_height - PELVIS_DROP * body.height
@@ -1303,7 +1320,16 @@ class WalkController:
         wgt = self.b.mass * G
         side = 1.0 if st == "l" else -1.0
         self._ankle_torque(q, m, f"ankle_{st}_pitch", -wgt * cop_f)  # dorsiflexion: pressure to the heel
-        self._ankle_torque(q, m, f"ankle_{st}_roll", -side * wgt * cop_l)  # eversion: pressure inwards
+        tau_roll = -side * wgt * cop_l  # eversion: pressure inwards
+        r = m.foot_roll[st]
+        if (
+            FOOT_FLAT_K > 0.0
+            and abs(r) > FOOT_FLAT_DEADBAND
+            and abs(self.cmd.yaw_rate_rps) < FOOT_FLAT_YAW_MAX
+        ):
+            # the sole tipping onto an edge: the ankle turns it back flat (FOOT_FLAT_*)
+            tau_roll -= side * FOOT_FLAT_K * self._mgl * (r - math.copysign(FOOT_FLAT_DEADBAND, r))
+        self._ankle_torque(q, m, f"ankle_{st}_roll", tau_roll)
 
     def _ankle_torque(self, q: dict[str, float], m: Measured, joint: str, tau: float) -> None:
         """Servo target for an ankle joint that makes its position servo produce torque ``tau`` (N*m) now."""

@@ -338,6 +338,10 @@ class Simulation:
                 "l": math.atan2(-ml[6], math.hypot(ml[0], ml[3])),
                 "r": math.atan2(-mr[6], math.hypot(mr[0], mr[3])),
             },
+            foot_roll={
+                "l": math.asin(max(-1.0, min(1.0, ml[7]))),
+                "r": math.asin(max(-1.0, min(1.0, mr[7]))),
+            },
         )
 
     # ------------------------------------------------------------------------------------------------

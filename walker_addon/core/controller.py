@@ -345,13 +345,14 @@ STRIDE_HOLD = True
 # tipped onto an edge (its heel corner, the toes up after a late landing) it turned freely under the leg, up to 24-62
 # deg, and the body fell sideways over it. Now a sole tipped sideways more than FOOT_FLAT_DEADBAND (rad) is turned
 # back by the ankle with FOOT_FLAT_K body weights x leg length (of at most STRENGTH_MASS_KG, as the servos) per radian
-# beyond it, as the evertors and invertors do; walking straight only (FOOT_FLAT_YAW_MAX, rad/s: at a sharp waypoint corner a 1.6 m man fell with it). Walks
-# whose soles never tip that far are the same bit for bit. Measured with 60 s walks (docs/method.md, "A sole that
-# tips onto its edge"): men of 1.4 and 1.45 m, 45 / 60 / 72 / 90 kg, at 1.1 / 1.2 / 1.3 m/s, seeds 0-17 (432
-# walks): falls 24 -> 10; women of 1.4 and 1.45 m, 60 / 80 kg, at 0.9 / 1.0 / 1.1 m/s, seeds 0-23 (288): 10 -> 11.
-# Tried: 0.6 over 3 deg (11 falls of 72 men against 6), 0.2 over 0.1 rad (9 of 288 against 16), 0.2 over 0.15 rad
-# (14 of 288), 0.5 over 0.1 rad (as 0.3 for men, women 5 of 96 against 2). The walks are chaotic: the same gain
-# written as a share of the ankle servo's stiffness (0.1253, the same to 3e-4) made other seeds of two tests fall.
+# beyond it, as the evertors and invertors do; walking straight only (FOOT_FLAT_YAW_MAX, rad/s: at a sharp waypoint
+# corner a 1.6 m man fell with it). Walks whose soles never tip that far are the same bit for bit. Measured with 60 s
+# walks (docs/method.md, "A sole that tips onto its edge"): men of 1.4 and 1.45 m, 45 / 60 / 72 / 90 kg, at 1.1 / 1.2
+# / 1.3 m/s, seeds 0-17 (432 walks): falls 24 -> 10; women of 1.4 and 1.45 m, 60 / 80 kg, at 0.9 / 1.0 / 1.1 m/s,
+# seeds 0-23 (288): 10 -> 11. Tried: 0.6 over 3 deg (11 falls of 72 men against 6), 0.2 over 0.1 rad (9 of 288 against
+# 16), 0.2 over 0.15 rad (14 of 288), 0.5 over 0.1 rad (as 0.3 for men, women 5 of 96 against 2). The walks are
+# chaotic: the same gain written as a share of the ankle servo's stiffness (0.1253, the same to 3e-4) made other seeds
+# of two tests fall.
 FOOT_FLAT_K = 0.3
 FOOT_FLAT_DEADBAND = 0.1
 FOOT_FLAT_YAW_MAX = 0.03

@@ -56,6 +56,13 @@ def _heel_strikes(contact: np.ndarray) -> np.ndarray:
     return np.nonzero(c[1:] & ~c[:-1])[0] + 1
 
 
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """The runs of True in a (frames,) mask, as (first frame, one past the last)."""
+    m = np.concatenate(([False], mask.astype(bool), [False]))
+    edges = np.nonzero(m[1:] != m[:-1])[0]
+    return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+
+
 FLAT_DEG = 5.0  # a sole within this of level is flat on the ground
 
 
@@ -83,20 +90,11 @@ def flat_foot_slide(
     flat = contact.astype(bool) & (z_up >= math.cos(math.radians(FLAT_DEG)))
     slides = []
     for s in (0, 1):
-        c = stance[:, s].astype(bool)
-        i = 0
-        while i < n:
-            if not c[i]:
-                i += 1
-                continue
-            j = i
-            while j < n and c[j]:
-                j += 1
+        for i, j in _runs(stance[:, s]):
             f = np.nonzero(flat[i:j, s])[0] + i
             if len(f) >= 2:
                 d = foot_pos[f, s, :2] - foot_pos[f[0], s, :2]
                 slides.append(float(np.max(np.hypot(d[:, 0], d[:, 1]))))
-            i = j
     return float(np.median(slides)) if slides else None
 
 
@@ -151,18 +149,11 @@ def gait_metrics(
     # foot slide: horizontal travel of the ankle while in contact, per stance phase
     slides = []
     for s in (0, 1):
-        c = fc[:, s]
-        start = None
-        for i in range(len(c)):
-            if c[i] and start is None:
-                start = i
-            if (not c[i] or i == len(c) - 1) and start is not None:
-                end = i if not c[i] else i + 1
-                if end - start >= 3:
-                    seg = fp[start + 1 : end, s, :2]  # from the frame after touch-down
-                    if len(seg) >= 2:
-                        slides.append(float(np.sum(np.hypot(*np.diff(seg, axis=0).T))))
-                start = None
+        for start, end in _runs(fc[:, s]):
+            if end - start >= 3:
+                seg = fp[start + 1 : end, s, :2]  # from the frame after touch-down
+                if len(seg) >= 2:
+                    slides.append(float(np.sum(np.hypot(*np.diff(seg, axis=0).T))))
     out["foot_slide_m_per_stance"] = float(np.median(slides)) if slides else None
     if foot_quat is not None:
         out["flat_foot_slide_m_per_stance"] = flat_foot_slide(fc, raw, fp, foot_quat[keep])

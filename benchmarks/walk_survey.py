@@ -5,10 +5,11 @@
 
 Every height x mass x speed x sex is walked straight ahead for ``--seconds`` over seeds ``--first`` ..
 ``--first + --seeds - 1`` (other seeds start the body drifting and the arms off their pose). Prints one line per
-character and speed (falls with their seeds, median and worst speed over the command) and the total. The defaults
-are docs/method.md's "A sole that tips onto its edge" (session 19): the shortest men near their fastest pace, seeds
-6-17 (288 walks, about 5 min on two cores); the women's rows there are ``--sex female --masses 60 80 --speeds 0.9
-1.0 1.1 --seeds 16 --first 8``.
+character and speed (falls with their seeds, median and worst speed over the command, and the staggers: landings
+that threw the body sideways and slowed the walk, controller.CAUTION_VY) and the total. The defaults are
+docs/method.md's "A sole that tips onto its edge" (session 19) and "The swing hip's roll feed-forward" (session 20):
+the shortest men near their fastest pace, seeds 6-17 (288 walks, about 5 min on two cores); the women's rows there
+are ``--sex female --masses 60 80 --speeds 0.9 1.0 1.1 --seeds 16 --first 8``.
 """
 
 from __future__ import annotations
@@ -29,12 +30,14 @@ def _doc(h: float, mass: float, v: float, sex: str, seed: int, seconds: float) -
 def run_case(case: tuple) -> dict:
     """One walk: (height, mass, speed, sex, seed, seconds)."""
     h, mass, v, sex, seed, seconds = case
-    s = Simulation(parse_scenario(_doc(h, mass, v, sex, seed, seconds))).run().summary
+    sim = Simulation(parse_scenario(_doc(h, mass, v, sex, seed, seconds)))
+    s = sim.run().summary
     return {
         "key": (h, mass, v, sex),
         "seed": seed,
         "fell": s["fell"],
         "ratio": (s["mean_speed_mps"] or 0.0) / v,
+        "staggers": sim.controller.cautions,
     }
 
 
@@ -67,11 +70,13 @@ def main() -> None:
         ratios = [r["ratio"] for r in g]
         print(
             f"{k[0]:.2f} m {k[1]:5.1f} kg {k[3]:6s} at {k[2]:.2f} m/s: fell {len(fell)}/{len(g)} {fell}; "
-            f"v/v_cmd median {statistics.median(ratios):.3f}, worst {min(ratios):.3f}"
+            f"v/v_cmd median {statistics.median(ratios):.3f}, worst {min(ratios):.3f}; "
+            f"staggers {sum(r['staggers'] for r in g)}"
         )
     print(
         f"falls {falls}/{len(rows)} (seeds {a.first}-{a.first + a.seeds - 1}, {a.seconds:.0f} s); "
-        f"v/v_cmd median {statistics.median(r['ratio'] for r in rows):.3f}"
+        f"v/v_cmd median {statistics.median(r['ratio'] for r in rows):.3f}; "
+        f"staggers {sum(r['staggers'] for r in rows)} in {sum(r['staggers'] > 0 for r in rows)} walks"
     )
 
 

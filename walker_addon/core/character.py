@@ -138,6 +138,7 @@ KNEE_KP = 5.37
 ANKLE_KP = 2.395
 DAMPING_SCALE = 1.0  # servo damping time constants are tv * this (s)
 HIP_YAW_KP = 2.915  # softer: a stiff yaw servo would twist the stance sole on the floor
+HIP_DAMPING_S = 0.06  # the hip servos' damping time constant (kv / kp, before DAMPING_SCALE)
 
 
 def servo_gains(body: Body) -> dict[str, ServoGains]:
@@ -152,8 +153,8 @@ def servo_gains(body: Body) -> dict[str, ServoGains]:
     walks of heavy characters (27): 25 -> 26 reached. Bodies of up to 90 kg are the same bit for bit."""
     mgl = min(body.mass, STRENGTH_MASS_KG) * 9.81 * body.leg_length
     rel = {
-        "hip": (HIP_KP, 0.06),
-        "hip_yaw": (HIP_YAW_KP, 0.06),
+        "hip": (HIP_KP, HIP_DAMPING_S),
+        "hip_yaw": (HIP_YAW_KP, HIP_DAMPING_S),
         "knee": (KNEE_KP, 0.05),
         "ankle": (ANKLE_KP, 0.04),
         "shoulder": (0.08, 0.08),

@@ -356,6 +356,13 @@ STRIDE_HOLD = True
 FOOT_FLAT_K = 0.3
 FOOT_FLAT_DEADBAND = 0.1
 FOOT_FLAT_YAW_MAX = 0.03
+# The swing hip's roll servo is fed SWING_ROLL_FF of its target's rate (times the servo's own kv / kp, so that at 1 its
+# damping would act on the error's rate alone). The target is the leg's IK against the measured pelvis, so its rate
+# carries the pelvis' sway: the servo's damping then holds the swinging leg half to the world rather than wholly to
+# the pelvis, which it no longer drags sideways with it. 60 s walks (docs/method.md, "The swing hip's roll feed-forward"):
+# men 1.4 / 1.45 m at 1.1-1.3 m/s (288): falls 6 -> 4, staggers (CAUTION_VY) 102 -> 28; women 1.4 / 1.45 m at 0.9-1.1
+# m/s (192): falls 7 -> 0, staggers 259 -> 38. At 1 (the whole rate) 51 of the 288 men fell.
+SWING_ROLL_FF = 0.5
 # Brisk walking pushes off too (PUSH_VHAT up to 0.56, fading out by 0.59 sqrt(g x leg length); before, from 0.44 to
 # 0.47), with two bounds: the trailing heel rises before toe-off only as high as without the push-off
 # (HEEL_RISE_MAX, 27.4 deg) from PUSH_BRISK_VHAT[1] up, fading from PUSH_HEEL_RISE's 35 deg over PUSH_BRISK_VHAT (of the
@@ -492,9 +499,11 @@ class WalkController:
         ankle_xy: dict[str, tuple[float, float]],
         ankle_kp: float = 0.0,
         ankle_kv: float = 0.0,
+        hip_tv: float = 0.06,
     ) -> None:
         self.b = body
         self.ankle_kp, self.ankle_kv = ankle_kp, ankle_kv
+        self.hip_tv = hip_tv  # s: the hip servos' kv / kp (SWING_ROLL_FF)
         self.zmp_now = (0.0, 0.0)
         self.style = style
         self.L = body.leg_length
@@ -583,6 +592,7 @@ class WalkController:
         self._cmd_held_s = 0.0
         self._l_pitch = 0.0
         self._v_fwd = 0.0
+        self._roll_prev: tuple[str, float, float] | None = None  # swing side, its hip roll from the IK, time
 
     # ------------------------------------------------------------------------------------------------
     def _feet_centre(self) -> tuple[float, float]:
@@ -1285,6 +1295,13 @@ class WalkController:
             R = m.pelvis_rot
             a = self._leg_angles(sw, poses[sw], m.pelvis_pos, R, transpose(R))
             q.update(zip(_LEG_JOINTS[sw], a, strict=True))
+            if SWING_ROLL_FF > 0.0:
+                jr = f"hip_{sw}_roll"
+                prev = self._roll_prev
+                if prev is not None and prev[0] == sw and 0.0 < m.t - prev[2] <= 2.0 * self._tick_s:
+                    rate = (a[1] - prev[1]) / (m.t - prev[2])
+                    q[jr] = a[1] + SWING_ROLL_FF * self.hip_tv * rate
+                self._roll_prev = (sw, a[1], m.t)
             ps = self._push
             j = f"ankle_{sw}_pitch"
             q[j] = self._swing_ankle(a[4], swing_u, poses[sw][2], m, sw)

@@ -102,7 +102,7 @@ def test_small_brisk_walker_slows_down_when_it_staggers(speed, mass, seed):
     about 0.3 m/s) slows the set point for a while (controller.CAUTION_*), as people do when they stagger. Both walks
     stagger and slow down, and neither falls. Since the swing hip's roll feed-forward (controller.SWING_ROLL_FF)
     staggers are rare: the 1.4 / 1.45 m men at 1.1-1.3 m/s stagger 28 times in 288 walks (102 before), and at 1.15 m/s
-    none of seeds 0-31 of the 45 kg man does (4, 8, 12, 21 and 27 did). (Before, seed 11 at 1.15 m/s fell without the
+    none of seeds 0-31 of the 44.8 kg man does (4, 8, 12, 21 and 27 did). (Before, seed 11 at 1.15 m/s fell without the
     cautions until his sole's sideways margin was narrowed, controller.SOLE_MARGIN_LAT_FR.)"""
     sim = Simulation(_scenario(speed, 1.4, seed=seed, mass=mass))
     s = sim.run().summary
@@ -495,8 +495,9 @@ def test_recovers_from_sideways_pushes_in_every_phase(force_y):
     """A 100 N sideways push for 0.2 s (20 N*s) at 1.3 m/s, at four phases of a step: the walker steps and keeps
     walking. Pushed towards its stance foot it hurries the step so that the stance foot can step out (without
     that it fell at two of eight such pushes). Of the 24 such pushes of ``benchmarks.push_grid`` at 9, 13 and 21 s it
-    survives 23, with the swing hip's roll feed-forward (controller.SWING_ROLL_FF) or without: the one it does not
-    is at 9 s with it (from +y, the first phase) and at 21 s without. These are the pushes at 13 s."""
+    survives 22 with the swing hip's roll feed-forward (controller.SWING_ROLL_FF) and 23 without (of all its 72
+    pushes of 100-200 N, 54 and 53): the push at 21 s from -y in the second phase throws it either way, and with the
+    feed-forward the push at 9 s from +y in the first phase too. These are the pushes at 13 s."""
     for t in (13.0, 13.15, 13.3, 13.45):
         doc = {
             "version": 1,

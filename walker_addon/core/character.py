@@ -128,6 +128,7 @@ def _group(name: str) -> str:
 class ServoGains:
     kp: float  # N*m/rad
     kv: float  # N*m*s/rad
+    tv: float  # s: the damping time constant, kv / kp
 
 
 # Servo stiffness in units of the body's weight times leg length per radian. The stance ankle is driven as a
@@ -138,7 +139,6 @@ KNEE_KP = 5.37
 ANKLE_KP = 2.395
 DAMPING_SCALE = 1.0  # servo damping time constants are tv * this (s)
 HIP_YAW_KP = 2.915  # softer: a stiff yaw servo would twist the stance sole on the floor
-HIP_DAMPING_S = 0.06  # the hip servos' damping time constant (kv / kp, before DAMPING_SCALE)
 
 
 def servo_gains(body: Body) -> dict[str, ServoGains]:
@@ -153,14 +153,17 @@ def servo_gains(body: Body) -> dict[str, ServoGains]:
     walks of heavy characters (27): 25 -> 26 reached. Bodies of up to 90 kg are the same bit for bit."""
     mgl = min(body.mass, STRENGTH_MASS_KG) * 9.81 * body.leg_length
     rel = {
-        "hip": (HIP_KP, HIP_DAMPING_S),
-        "hip_yaw": (HIP_YAW_KP, HIP_DAMPING_S),
+        "hip": (HIP_KP, 0.06),
+        "hip_yaw": (HIP_YAW_KP, 0.06),
         "knee": (KNEE_KP, 0.05),
         "ankle": (ANKLE_KP, 0.04),
         "shoulder": (0.08, 0.08),
         "elbow": (0.05, 0.08),
     }
-    return {g: ServoGains(kp * mgl, kp * mgl * tv * DAMPING_SCALE) for g, (kp, tv) in rel.items()}
+    return {
+        g: ServoGains(kp * mgl, kp * mgl * tv * DAMPING_SCALE, tv * DAMPING_SCALE)
+        for g, (kp, tv) in rel.items()
+    }
 
 
 def _cyl_inertia(m: float, r: float, length: float) -> list[float]:

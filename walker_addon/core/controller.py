@@ -499,11 +499,11 @@ class WalkController:
         ankle_xy: dict[str, tuple[float, float]],
         ankle_kp: float = 0.0,
         ankle_kv: float = 0.0,
-        hip_tv: float = 0.06,
+        hip_tv: float = 0.0,
     ) -> None:
         self.b = body
         self.ankle_kp, self.ankle_kv = ankle_kp, ankle_kv
-        self.hip_tv = hip_tv  # s: the hip servos' kv / kp (SWING_ROLL_FF)
+        self.hip_tv = hip_tv  # s: the hip servos' kv / kp (SWING_ROLL_FF; 0: none)
         self.zmp_now = (0.0, 0.0)
         self.style = style
         self.L = body.leg_length

@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import __version__
 from .anthropometry import body_dimensions
-from .character import BODIES, DAMPING_SCALE, HIP_DAMPING_S, build_model, servo_gains, standing_qpos
+from .character import BODIES, build_model, servo_gains, standing_qpos
 from .controller import Command, Measured, WalkController, wrap
 from .navigation import make_navigator, start_overlap
 from .result import Result, model_to_bytes
@@ -164,9 +164,9 @@ class Simulation:
         self._act_hi = m.actuator_ctrlrange[:, 1].copy()
 
         ankle_xy = {s: (float(d.xpos[self.foot_ids[s], 0]), float(d.xpos[self.foot_ids[s], 1])) for s in "lr"}
-        g = servo_gains(self.body)["ankle"]
-        hip_tv = HIP_DAMPING_S * DAMPING_SCALE
-        self.controller = WalkController(self.body, w, heading, ankle_xy, g.kp, g.kv, hip_tv)
+        gains = servo_gains(self.body)
+        g = gains["ankle"]
+        self.controller = WalkController(self.body, w, heading, ankle_xy, g.kp, g.kv, gains["hip"].tv)
         self.ankle_joints = [f"ankle_{s}_{a}" for s in "lr" for a in ("pitch", "roll")]  # read per tick
         self.ankle_adr = {
             n: (int(m.jnt_qposadr[m.joint(n).id]), int(m.jnt_dofadr[m.joint(n).id]))

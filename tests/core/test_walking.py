@@ -495,14 +495,32 @@ def test_recovers_from_sideways_pushes_in_every_phase(force_y):
     """A 100 N sideways push for 0.2 s (20 N*s) at 1.3 m/s, at four phases of a step: the walker steps and keeps
     walking. Pushed towards its stance foot it hurries the step so that the stance foot can step out (without
     that it fell at two of eight such pushes). Of the 24 such pushes of ``benchmarks.push_grid`` at 9, 13 and 21 s it
-    survives 22 with the swing hip's roll feed-forward (controller.SWING_ROLL_FF) and 23 without (of all its 72
-    pushes of 100-200 N, 54 and 53): the push at 21 s from -y in the second phase throws it either way, and with the
-    feed-forward the push at 9 s from +y in the first phase too. These are the pushes at 13 s."""
+    survives all 24 since the straight walk's wide step hurries more and may go wider (controller.
+    HURRY_WIDE_RATE_STRAIGHT, LAT_MAX_STRAIGHT; 22 before; of all its 72 pushes of 100-200 N, 66 against 54). These
+    are the pushes at 13 s."""
     for t in (13.0, 13.15, 13.3, 13.45):
         doc = {
             "version": 1,
             "walker": {"speed_mps": 1.3},
             "max_time_s": t + 5.0,
+            "pushes": [{"time_s": t, "body": "torso", "force_n": [0.0, force_y, 0.0], "duration_s": 0.2}],
+        }
+        s = Simulation(parse_scenario(doc)).run().summary
+        assert s["status"] == "timeout" and not s["fell"], (t, s["message"])
+
+
+@pytest.mark.parametrize("force_y", [100.0, -100.0])
+def test_short_walker_steps_out_wide_and_soon_after_a_sideways_push(force_y):
+    """The 1.5 m, 51 kg walker at 1.2 m/s pushed sideways with 100 N for 0.2 s at four phases of a step: pushed
+    towards its swing side, the wide step that catches the body hurries (controller.HURRY_WIDE_RATE_STRAIGHT) and may
+    go out to 0.65 leg lengths (LAT_MAX_STRAIGHT). Before, that step landed late and short of the capture point, and
+    the walker fell stepping after it: 3 of these 8 pushes threw it (+y at 13.0 and 13.15 s, -y at 13.45 s); over the
+    72 pushes of 100-200 N at 9, 13 and 21 s it survives 44 against 24."""
+    for t in (13.0, 13.15, 13.3, 13.45):
+        doc = {
+            "version": 1,
+            "walker": {"height_m": 1.5, "mass_kg": 70.0 * (1.5 / 1.75) ** 2, "speed_mps": 1.2},
+            "max_time_s": t + 6.0,
             "pushes": [{"time_s": t, "body": "torso", "force_n": [0.0, force_y, 0.0], "duration_s": 0.2}],
         }
         s = Simulation(parse_scenario(doc)).run().summary

@@ -116,11 +116,21 @@ CMD_HELD_S = 0.5
 # sideways pushes of 100-200 N at four phases of a step: falls went from 13 to 6 of 24 at 1.3 m/s, 13 to 10 at
 # 1.0 m/s, 17 to 14 at 0.6 m/s; pushes from the front or behind and straight walks as before, the navigation suite
 # 376/378 (was 375).
+# Walking straight (the yaw rate asked for under STRAIGHT_YAW_RPS) the wide step hurries up to 1 +
+# HURRY_WIDE_RATE_STRAIGHT, and (under ADAPT_YAW_MAX) footsteps go out up to LAT_MAX_STRAIGHT leg lengths: a push
+# towards the swing side had the wide step land too late and too close, its capture point beyond it, and the
+# walker fell stepping after it (session 21). 0.2 s sideways pushes of 100-200 N at four phases, at 9, 13 and 21 s
+# (`benchmarks.push_grid`): 1.75 m at 1.3 / 1.0 / 0.6 m/s, 1.5 m at 1.2, 1.9 m at 1.3: 54 / 41 / 34 / 24 / 61 of 72
+# survived, now 66 / 56 / 45 / 44 / 71 (of the 100 N pushes 102 -> 116 of 120). In curves the faster wide hurry made
+# the navigation suite's u_trap_1 fall in 7 of 7 seeds; the wider bound alone did not.
 HURRY_RATE = 1.0
 HURRY_WIDE_M = 0.2
 HURRY_WIDE_RATE = 0.5
+HURRY_WIDE_RATE_STRAIGHT = 1.0
+STRAIGHT_YAW_RPS = 0.02
 HURRY_M = 0.05
 LAT_MAX = 0.6
+LAT_MAX_STRAIGHT = 0.65
 ADJUST_STOP_S = 0.08  # s before touch-down after which the swing target stays put
 SPEED_LEAD = 1.333  # m/s: how far the gait's speed set point may lead the body's
 MAX_REACH = 0.75  # leg lengths: the longest step ahead of the stance ankle
@@ -1032,7 +1042,8 @@ class WalkController:
         wide = lat - 2.0 * self.half_width - HURRY_WIDE_M
         k_out = min(1.0, max(0.0, out / HURRY_M))
         k_wide = min(1.0, max(0.0, wide / HURRY_M))
-        return max(HURRY_RATE * k_out, HURRY_WIDE_RATE * k_wide)
+        straight = abs(self.cmd.yaw_rate_rps) < STRAIGHT_YAW_RPS
+        return max(HURRY_RATE * k_out, (HURRY_WIDE_RATE_STRAIGHT if straight else HURRY_WIDE_RATE) * k_wide)
 
     def _heel_rise_max(self) -> float:
         """How far the trailing heel rises before toe-off (rad, at 1.2 m/s and faster)."""
@@ -1104,7 +1115,8 @@ class WalkController:
         dx, dy = f.x - st.x, f.y - st.y
         fx, fy = c * dx + s * dy, -s * dx + c * dy
         side = 1.0 if stance == "r" else -1.0  # the swing foot is to the left of a right stance foot
-        lat = max(0.05, min(LAT_MAX * self.L, side * fy))
+        lat_max = LAT_MAX_STRAIGHT if abs(self.cmd.yaw_rate_rps) < ADAPT_YAW_MAX else LAT_MAX
+        lat = max(0.05, min(lat_max * self.L, side * fy))
         fx = max(-0.4 * self.L, min(MAX_REACH * self.L, fx))
         # nor do the soles overlap (turned feet: a heel or toes reach across): the step goes out sideways
         # until they are SOLE_GAP apart

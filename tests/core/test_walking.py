@@ -96,14 +96,16 @@ def test_small_character_is_not_thrown_up_by_its_landings(seed):
     assert abs(s["mean_speed_mps"] - 0.9) <= 0.05 * 0.9, s["mean_speed_mps"]
 
 
-@pytest.mark.parametrize(("speed", "mass", "seed"), [(1.2, 45.0, 12), (1.2, 60.0, 6)])
+@pytest.mark.parametrize(("speed", "mass", "seed"), [(1.2, 45.0, 12), (1.2, 72.0, 8)])
 def test_small_brisk_walker_slows_down_when_it_staggers(speed, mass, seed):
     """The 1.4 m man near his fastest pace: a landing that throws the body sideways (over 0.11 sqrt(g x leg length),
     about 0.3 m/s) slows the set point for a while (controller.CAUTION_*), as people do when they stagger. Both walks
     stagger and slow down, and neither falls. Since the swing hip's roll feed-forward (controller.SWING_ROLL_FF)
-    staggers are rare: the 1.4 / 1.45 m men at 1.1-1.3 m/s stagger 28 times in 288 walks (102 before), and at 1.15 m/s
-    none of seeds 0-31 of the 44.8 kg man does (4, 8, 12, 21 and 27 did). (Before, seed 11 at 1.15 m/s fell without the
-    cautions until his sole's sideways margin was narrowed, controller.SOLE_MARGIN_LAT_FR.)"""
+    staggers are rare: the 1.4 / 1.45 m men at 1.1-1.3 m/s stagger 28 times in 288 walks (102 before), 12 since a
+    hurried step carries its sole level (controller.HURRIED_LEVEL_S; the 60 kg man's seed 6, walked here before, no
+    longer staggers), and at 1.15 m/s none of seeds 0-31 of the 44.8 kg man does (4, 8, 12, 21 and 27 did). (Before,
+    seed 11 at 1.15 m/s fell without the cautions until his sole's sideways margin was narrowed,
+    controller.SOLE_MARGIN_LAT_FR.)"""
     sim = Simulation(_scenario(speed, 1.4, seed=seed, mass=mass))
     s = sim.run().summary
     assert s["status"] == "timeout" and not s["fell"], s["message"]
@@ -496,8 +498,8 @@ def test_recovers_from_sideways_pushes_in_every_phase(force_y):
     walking. Pushed towards its stance foot it hurries the step so that the stance foot can step out (without
     that it fell at two of eight such pushes). Of the 24 such pushes of ``benchmarks.push_grid`` at 9, 13 and 21 s it
     survives all 24 since the straight walk's wide step hurries more and may go wider (controller.
-    HURRY_WIDE_RATE_STRAIGHT, LAT_MAX_STRAIGHT; 22 before; of all its 72 pushes of 100-200 N, 66 against 54). These
-    are the pushes at 13 s."""
+    HURRY_WIDE_RATE_STRAIGHT, LAT_MAX_STRAIGHT; 22 before; of all its 72 pushes of 100-200 N, 66 against 54, and 68
+    since a hurried step carries its sole level, HURRIED_LEVEL_S). These are the pushes at 13 s."""
     for t in (13.0, 13.15, 13.3, 13.45):
         doc = {
             "version": 1,
@@ -515,7 +517,8 @@ def test_short_walker_steps_out_wide_and_soon_after_a_sideways_push(force_y):
     towards its swing side, the wide step that catches the body hurries (controller.HURRY_WIDE_RATE_STRAIGHT) and may
     go out to 0.65 leg lengths (LAT_MAX_STRAIGHT). Before, that step landed late and short of the capture point, and
     the walker fell stepping after it: 3 of these 8 pushes threw it (+y at 13.0 and 13.15 s, -y at 13.45 s); over the
-    72 pushes of 100-200 N at 9, 13 and 21 s it survives 44 against 24."""
+    72 pushes of 100-200 N at 9, 13 and 21 s it survives 44 against 24 (53 since a hurried step carries its sole
+    level, controller.HURRIED_LEVEL_S)."""
     for t in (13.0, 13.15, 13.3, 13.45):
         doc = {
             "version": 1,

@@ -131,6 +131,11 @@ STRAIGHT_YAW_RPS = 0.02
 HURRY_M = 0.05
 LAT_MAX = 0.6
 LAT_MAX_STRAIGHT = 0.65
+# Within HURRIED_LEVEL_S of a hurried step the swing foot's sole is carried level (no toes-down pitch through the
+# swing): a quick wide step with its toes down scraped the floor with the toe edge and landed short (session 21).
+# Sideways pushes of benchmarks.push_grid as above (360): 282 survived without it, 300 with it (299 with the toes
+# down at most 10 deg).
+HURRIED_LEVEL_S = 0.5
 ADJUST_STOP_S = 0.08  # s before touch-down after which the swing target stays put
 SPEED_LEAD = 1.333  # m/s: how far the gait's speed set point may lead the body's
 MAX_REACH = 0.75  # leg lengths: the longest step ahead of the stance ankle
@@ -1385,6 +1390,9 @@ class WalkController:
         if u < SWING_PF_U:
             want -= SWING_PF * ps * math.sin(math.pi * u / SWING_PF_U)
         th = min(SWING_PITCH_MAX, a_level - want)  # the foot's pitch in the world, toes down positive
+        if th > 0.0 and self._push_calm_s < HURRIED_LEVEL_S:
+            # a hurried step (or the next, HURRIED_LEVEL_S): the sole is carried level, its toes never down
+            th, want = 0.0, a_level
         h = self.b.ankle_height
         toe = self.b.foot_length - self.b.heel_behind_ankle
         heel = self.b.heel_behind_ankle

@@ -1392,7 +1392,7 @@ class WalkController:
         th = min(SWING_PITCH_MAX, a_level - want)  # the foot's pitch in the world, toes down positive
         if th > 0.0 and self._push_calm_s < HURRIED_LEVEL_S:
             # a hurried step (or the next, HURRIED_LEVEL_S): the sole is carried level, its toes never down
-            th, want = 0.0, a_level
+            th = 0.0
         h = self.b.ankle_height
         toe = self.b.foot_length - self.b.heel_behind_ankle
         heel = self.b.heel_behind_ankle

@@ -768,3 +768,45 @@ def test_sharp_waypoint_corners_are_taken_on_tight_arcs_without_turning_on_the_s
     # and the whole walk stays short: the route it follows is about the shortest through the waypoints
     best = shortest_length((0, 0), goal, wps, omap, lim.half_width_m)
     assert res.length_m <= 1.0 * best
+
+
+def test_a_waypoint_the_route_doubles_back_from_is_visited_not_skipped():
+    """Out to a waypoint and back: the way back from the second waypoint passes the first, 0.7 m before the
+    second. Followed from there, the route was projected onto its way back (the nearest point ahead), the second
+    waypoint was skipped and the walker went round again (a random scenario of the fuzz in docs/planner.md:
+    timed out after 30 s). The route is now followed no further than the next waypoint still to visit."""
+    from walker_addon.core.planner.suite import shortest_length
+
+    lim = WalkerLimits(turn_radius_m=1.5, yaw_rate_walk_max=0.6)
+    omap = ObstacleMap([])
+    start, heading = (0.08, 2.9), math.radians(-64.3)
+    wps, goal, tol = [(1.96, 1.32), (2.41, 1.9)], (-3.85, -4.04), 0.22
+    res = plan_route(start, heading, goal, wps, omap, 0.45, tolerance_m=tol, turn_radius_m=1.35,
+                     waypoint_arc_radius_m=lim.arc_radius_m)  # fmt: skip
+    assert res.ok
+    nav = Navigator(res, goal, tol, omap, lim, waypoints=wps, clearance_m=0.45)
+    log, _ = _unicycle_run(nav, omap, (*start, heading), lim, t_max=40.0, arcs=True)
+    assert log[-1][2].done and nav.next_wp == 2 and nav.n_replans == 0
+    walked = sum(v * 0.05 for _, v, _ in log)
+    assert walked <= 1.15 * shortest_length(start, goal, wps, omap, lim.half_width_m)
+
+
+def test_a_turn_on_the_spot_waits_for_the_body_to_slow_down():
+    """The gait's speed set point falls to 0 before the body stops (at 1.15 m/s it still moved at 0.4 m/s):
+    turned on the spot from there, the 1.83 m walker fell in 3 of 5 seeds. The turn on the spot begins once the
+    body's own speed is under TIP_BODY_SPEED; once begun, the sway of the step turns does not stop it."""
+    from walker_addon.core.planner.reactive import TIP_BODY_SPEED
+
+    lim = WalkerLimits()
+    omap = ObstacleMap([])
+    goal = (-5.0, 0.5)
+    res = plan_route((0, 0), 0.0, goal, [], omap, 0.4)
+    nav = Navigator(res, goal, 0.5, omap, lim)
+    moving = nav.command(0.0, 0.0, 0.0, 0.0, 0.0, body_speed=TIP_BODY_SPEED + 0.25)
+    assert moving.mode != "turn_in_place" and moving.speed_mps == 0.0 and moving.yaw_rate_rps == 0.0
+    still = nav.command(0.1, 0.0, 0.0, 0.0, 0.0, body_speed=TIP_BODY_SPEED - 0.05)
+    assert still.mode == "turn_in_place" and abs(still.yaw_rate_rps) > 0.0
+    swaying = nav.command(0.2, 0.0, 0.0, 0.1, 0.0, body_speed=TIP_BODY_SPEED + 0.1)
+    assert swaying.mode == "turn_in_place"
+    # without the body's speed (the kinematic followers) it turns as soon as the set point is 0
+    assert Navigator(res, goal, 0.5, omap, lim).command(0.0, 0.0, 0.0, 0.0, 0.0).mode == "turn_in_place"

@@ -130,3 +130,23 @@ def test_shortest_woman_follows_routes_at_her_own_top_speed(name, seed):
     (navigation.PlannedNavigator)."""
     s = _suite_walk(name, seed, 1.4, 45.0, "female")
     assert s["status"] == "reached" and not s["collided"], s["message"]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_turns_on_the_spot_once_the_body_has_slowed(seed):
+    """A waypoint 1.7 m behind the start and the goal 10.5 m behind the waypoint: two turns on the spot, the second
+    after walking at 1.15 m/s. That turn began when the gait's speed set point reached 0, with the body still moving
+    at 0.4 m/s, and the 1.83 m, 89 kg man fell in seeds 0-2 (at 10.9-11.7 s). The turn now waits
+    for the body's own speed to fall under planner.reactive.TIP_BODY_SPEED (found by the random scenarios of
+    docs/planner.md, "Random scenarios")."""
+    doc = {
+        "version": 1,
+        "seed": seed,
+        "walker": {"height_m": 1.826, "mass_kg": 89.3, "speed_mps": 1.15},
+        "start": {"position": [-4.89, 1.46], "heading_deg": 24.7},
+        "waypoints": [[-5.33, -0.18]],
+        "goal": {"position": [-3.34, 10.31], "tolerance_m": 0.92},
+        "max_time_s": 30.0,
+    }
+    s = simulate(parse_scenario(doc)).summary
+    assert s["status"] == "reached" and s["time_to_goal_s"] < 26.0, s["message"]

@@ -33,7 +33,9 @@ class StraightNavigator:
         self.message = ""
         self.omap = None  # no obstacle map: nothing planned
 
-    def command(self, t: float, x: float, y: float, heading: float, speed_now: float) -> NavCommand:
+    def command(
+        self, t: float, x: float, y: float, heading: float, speed_now: float, body_speed: float | None = None
+    ) -> NavCommand:
         return NavCommand(self.speed, 0.0)
 
 
@@ -68,10 +70,12 @@ class PlannedNavigator:
         path = self.plan.path if self.plan.ok else np.zeros((0, 2))
         self.plan_xy = np.asarray(path, dtype=float).reshape(-1, 2)
 
-    def command(self, t: float, x: float, y: float, heading: float, speed_now: float) -> NavCommand:
+    def command(
+        self, t: float, x: float, y: float, heading: float, speed_now: float, body_speed: float | None = None
+    ) -> NavCommand:
         if self.nav is None:
             return NavCommand(0.0, 0.0, "stop", False)
-        c = self.nav.command(t, x, y, heading, speed_now)
+        c = self.nav.command(t, x, y, heading, speed_now, body_speed)
         return NavCommand(c.speed_mps, c.yaw_rate_rps, c.mode, c.done)
 
 

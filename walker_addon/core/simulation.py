@@ -360,8 +360,9 @@ class Simulation:
         if self._nav_cmd is None or self._ticks % NAV_DECIMATION == 0:
             # the route is re-read at half the control rate (~40 Hz: far quicker than the gait can follow)
             nav = self._nav_cmd = self.navigator.command(
-                meas.t, meas.com[0], meas.com[1], heading, self.controller.speed
-            )
+                meas.t, meas.com[0], meas.com[1], heading, self.controller.speed,
+                math.hypot(meas.com_vel[0], meas.com_vel[1]),
+            )  # fmt: skip
             self._cmd = Command(
                 speed_mps=nav.speed_mps,
                 yaw_rate_rps=nav.yaw_rate_rps,

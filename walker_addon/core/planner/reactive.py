@@ -39,6 +39,8 @@ TIGHT_PAD_M = 0.5  # ... and this much of the route before and after it
 ARC_LOOKAHEAD = 1.3
 # ... and the target may be this much further aside before turning on the spot
 ARC_TIP_EXTRA = math.radians(30.0)
+# a turn on the spot begins once the body itself (not only the gait's speed set point) is this slow (m/s)
+TIP_BODY_SPEED = 0.15
 
 
 @dataclass(frozen=True)
@@ -125,6 +127,7 @@ class Navigator:
         self.t_prev: float | None = None
         self.v_cmd = 0.0
         self.tip = False
+        self.tip_turning = False  # turning on the spot (not still slowing down for it)
         self.avoid_side = 0  # +1 pass the obstacle on its left (turn left), -1 right, 0 none
         self.avoid_obstacle = -1
         self.avoid_until = -1.0
@@ -211,6 +214,12 @@ class Navigator:
         n = len(self.path)
         lo = max(0, self.idx - 3)
         hi = min(n, self.idx + int(4.0 / max(self.spacing, 1e-3)) + 2)
+        # not past the next waypoint still to visit: where the route doubles back from it (out to the waypoint
+        # and back), the way back passes near the walker before it gets there, and the walker skipped it
+        j = self.next_wp - self.plan_wp_offset
+        ti = self.plan.target_index
+        if self.next_wp < len(self.waypoints) and 0 <= j < len(ti):
+            hi = max(lo + 1, min(hi, ti[j] + 1))
         w = self.path[lo:hi]
         d = np.hypot(w[:, 0] - p[0], w[:, 1] - p[1])
         k = int(np.argmin(d))
@@ -359,8 +368,18 @@ class Navigator:
         return self.heading_est
 
     # -- the control step -------------------------------------------------------------------------------
-    def command(self, t: float, x: float, y: float, heading_rad: float, speed_now: float) -> NavCommand:
-        """One control step. ``t`` in s, pose in world metres / rad (CCW from +x), ``speed_now`` in m/s."""
+    def command(
+        self,
+        t: float,
+        x: float,
+        y: float,
+        heading_rad: float,
+        speed_now: float,
+        body_speed: float | None = None,
+    ) -> NavCommand:
+        """One control step. ``t`` in s, pose in world metres / rad (CCW from +x), ``speed_now`` (the gait's speed
+        set point) in m/s; ``body_speed``, the body's measured speed (m/s), when known: a turn on the spot waits
+        until it is under TIP_BODY_SPEED."""
         lim = self.lim
         dt = 0.0 if self.t_prev is None else max(0.0, t - self.t_prev)
         if self.t_prev is None:
@@ -383,18 +402,13 @@ class Navigator:
             if not self._replan(t, p, heading_rad) or len(self.path) < 2:
                 return self._out(0.0, 0.0, "stop", dt, v_now)
 
+        # off the route, or walked past the next waypoint without getting within tolerance (e.g. after a push:
+        # the route is followed no further than that waypoint, so the walker gets off it): replan, which routes
+        # through the waypoint again
         e = self._project(p)
         if e > self.off_path:
             self._replan(t, p, heading_rad)
             self._project(p)
-        elif self.next_wp < len(self.waypoints):
-            # walked past the next waypoint without getting within tolerance (e.g. after a push): replan,
-            # which routes through it again
-            j = self.next_wp - self.plan_wp_offset
-            ti = self.plan.target_index
-            if 0 <= j < len(ti) and self.idx > ti[j] + int(1.0 / max(self.spacing, 1e-3)):
-                self._replan(t, p, heading_rad)
-                self._project(p)
 
         look = 0.6 + 0.5 * v_now
         # a tight arc ahead (a sharp waypoint corner): steered on a short lookahead (ARC_LOOKAHEAD x the
@@ -474,10 +488,16 @@ class Navigator:
             self.tip = True
         if self.tip and abs(phi_e) < self.tip_exit:
             self.tip = False
+        if not self.tip:
+            self.tip_turning = False
         if self.tip:
-            if self.v_cmd > 0.0 or v_now > 0.05:  # first slow down (at the acceleration limit), turning
+            # first slow down (at the acceleration limit), turning; the turn on the spot begins once the body
+            # itself is slow too (the set point leads it: turned from 0.4 m/s the step turns threw it over)
+            slow = self.tip_turning or body_speed is None or body_speed < TIP_BODY_SPEED
+            if self.v_cmd > 0.0 or v_now > 0.05 or not slow:
                 w = math.copysign(min(self._w_max, v_now / R), phi_e)
                 return self._out(0.0, w, "avoid" if avoiding else "turn", dt, v_now)
+            self.tip_turning = True
             w = math.copysign(min(lim.yaw_rate_turn_max, 2.5 * abs(phi_e)), phi_e)
             return self._out(0.0, w, "turn_in_place", dt, v_now)
 

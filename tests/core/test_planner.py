@@ -793,9 +793,10 @@ def test_a_waypoint_the_route_doubles_back_from_is_visited_not_skipped():
 
 def test_a_turn_on_the_spot_waits_for_the_body_to_slow_down():
     """The gait's speed set point falls to 0 before the body stops (at 1.15 m/s it still moved at 0.4 m/s):
-    turned on the spot from there, the 1.83 m walker fell in 3 of 5 seeds. The turn on the spot begins once the
-    body's own speed is under TIP_BODY_SPEED; once begun, the sway of the step turns does not stop it."""
-    from walker_addon.core.planner.reactive import TIP_BODY_SPEED
+    turned on the spot from there, the 1.83 m walker fell in 3 of 3 seeds. The walker now steps in place ("settle")
+    until the body's speed along its heading is under TIP_BODY_SPEED, or for TIP_SETTLE_MAX_S at most; once the turn
+    has begun, the sway of the step turns does not stop it."""
+    from walker_addon.core.planner.reactive import TIP_BODY_SPEED, TIP_SETTLE_MAX_S
 
     lim = WalkerLimits()
     omap = ObstacleMap([])
@@ -803,10 +804,15 @@ def test_a_turn_on_the_spot_waits_for_the_body_to_slow_down():
     res = plan_route((0, 0), 0.0, goal, [], omap, 0.4)
     nav = Navigator(res, goal, 0.5, omap, lim)
     moving = nav.command(0.0, 0.0, 0.0, 0.0, 0.0, body_speed=TIP_BODY_SPEED + 0.25)
-    assert moving.mode != "turn_in_place" and moving.speed_mps == 0.0 and moving.yaw_rate_rps == 0.0
+    assert moving.mode == "settle" and moving.speed_mps == 0.0 and moving.yaw_rate_rps == 0.0
     still = nav.command(0.1, 0.0, 0.0, 0.0, 0.0, body_speed=TIP_BODY_SPEED - 0.05)
     assert still.mode == "turn_in_place" and abs(still.yaw_rate_rps) > 0.0
     swaying = nav.command(0.2, 0.0, 0.0, 0.1, 0.0, body_speed=TIP_BODY_SPEED + 0.1)
     assert swaying.mode == "turn_in_place"
+    # a body that does not slow down: the turn begins after TIP_SETTLE_MAX_S of stepping in place
+    nav = Navigator(res, goal, 0.5, omap, lim)
+    modes = [nav.command(0.05 * k, 0.0, 0.0, 0.0, 0.0, body_speed=0.3).mode for k in range(100)]
+    n_settle = modes.index("turn_in_place")
+    assert set(modes[:n_settle]) == {"settle"} and abs(n_settle * 0.05 - TIP_SETTLE_MAX_S) <= 0.051
     # without the body's speed (the kinematic followers) it turns as soon as the set point is 0
     assert Navigator(res, goal, 0.5, omap, lim).command(0.0, 0.0, 0.0, 0.0, 0.0).mode == "turn_in_place"

@@ -136,8 +136,8 @@ def test_shortest_woman_follows_routes_at_her_own_top_speed(name, seed):
 def test_turns_on_the_spot_once_the_body_has_slowed(seed):
     """A waypoint 1.7 m behind the start and the goal 10.5 m behind the waypoint: two turns on the spot, the second
     after walking at 1.15 m/s. That turn began when the gait's speed set point reached 0, with the body still moving
-    at 0.4 m/s, and the 1.83 m, 89 kg man fell in seeds 0-2 (at 10.9-11.7 s). The turn now waits
-    for the body's own speed to fall under planner.reactive.TIP_BODY_SPEED (found by the random scenarios of
+    at 0.4 m/s, and the 1.83 m, 89 kg man fell in seeds 0-2 (at 10.9-11.7 s). The walker now steps in place
+    until the body's own speed is under planner.reactive.TIP_BODY_SPEED (found by the random scenarios of
     docs/planner.md, "Random scenarios")."""
     doc = {
         "version": 1,
@@ -150,3 +150,33 @@ def test_turns_on_the_spot_once_the_body_has_slowed(seed):
     }
     s = simulate(parse_scenario(doc)).summary
     assert s["status"] == "reached" and s["time_to_goal_s"] < 26.0, s["message"]
+
+
+@pytest.mark.parametrize(
+    ("walker", "goal", "waypoints", "seed"),
+    [
+        # a waypoint 3 m ahead, then back round it on a tight arc
+        ((1.595, 100.0, "female", 0.64, 1.12, 0.195, 0.71, -2.9), (-0.78, -0.84), [[3.0, 0.0]], 580310),
+        # a turn on the spot from standing
+        ((1.447, 117.7, "female", 0.61, 1.17, 0.195, 0.11, 4.4), (-3.2, -0.01), [], 375832),
+        # a turn on the spot after walking
+        ((1.471, 41.0, "male", 0.96, 1.08, 0.118, 0.51, 12.0), (-1.97, 0.05), [[3.0, 0.0]], 363970),
+    ],
+)
+def test_high_steps_are_walked_lower_in_turns(walker, goal, waypoints, seed):
+    """Short, heavy (or very light) characters asked for a high step (0.12-0.2 m) fell in tight arcs and turns on the
+    spot: 7 of 120 random turns fell, all with steps of 0.118 m or more, none of the 7 with the default step height.
+    While manoeuvring the swing is now at most 0.1 leg lengths (or 0.08 m) high (controller.MANOEUVRE_*): 1 of 240
+    falls (docs/method.md, "High steps in turns")."""
+    keys = ("height_m", "mass_kg", "sex", "speed_mps", "step_length_scale", "step_height_m", "arm_swing_scale")  # fmt: skip
+    w = {**dict(zip(keys, walker[:7], strict=True)), "torso_lean_deg": walker[7]}
+    doc = {
+        "version": 1,
+        "seed": seed,
+        "walker": w,
+        "goal": {"position": list(goal), "tolerance_m": 0.4},
+        "waypoints": waypoints,
+        "max_time_s": 25.0,
+    }
+    s = simulate(parse_scenario(doc)).summary
+    assert s["status"] == "reached" and not s["fell"], s["message"]

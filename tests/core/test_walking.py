@@ -194,7 +194,7 @@ class _SlowIntoTightTurn(StraightNavigator):
         super().__init__(1.3)
         self.v, self.w = v, w
 
-    def command(self, t, x, y, heading, speed_now):
+    def command(self, t, x, y, heading, speed_now, body_speed=None):
         v = self.speed if t < 8.0 else max(self.v, self.speed - 0.5 * (t - 8.0))
         return NavCommand(v, self.w if t > 8.0 + 0.8 * (self.speed - self.v) / 0.5 else 0.0)
 
@@ -355,7 +355,7 @@ class _Commanded:
     def __init__(self, speed: float, yaw_rate: float, stop_at: float) -> None:
         self.speed, self.yaw_rate, self.stop_at = speed, yaw_rate, stop_at
 
-    def command(self, t, x, y, heading, speed_now):
+    def command(self, t, x, y, heading, speed_now, body_speed=None):
         from walker_addon.core.navigation import NavCommand
 
         if t >= self.stop_at:

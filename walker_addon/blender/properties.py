@@ -92,7 +92,7 @@ class WalkerSettings(bpy.types.PropertyGroup):
         name="Step Height",
         description=(
             "How high the swinging foot clears the ground (at least 7 cm are walked, 8 cm in brisk walking, more for "
-            "the tallest)"
+            "the tallest; in brisk walking, turns, starts and stops at most about a tenth of the leg's length)"
         ),
         default=_W.step_height_m,
         min=0.03,

@@ -416,6 +416,17 @@ CLEARANCE_MIN_L = 0.076
 # now. The 1.75 m man's walks lose nothing (0.878 / 0.867 -> 0.882 / 0.880 of the command). Walks asked for 0.08 m
 # or less, and walks slower than brisk, are the same bit for bit.
 FAST_CLEARANCE_MAX_L = 0.1
+# ... and while manoeuvring (turning faster than ADAPT_YAW_MAX, on the spot or on a waypoint's tight arc; or with the
+# speed set point under MANOEUVRE_SPEED: starting, stopping), at most MANOEUVRE_CLEARANCE_MAX_L leg lengths or the
+# default step height (MANOEUVRE_CLEARANCE_MIN_M) if that is higher, fading in and out at MANOEUVRE_RATE per second:
+# short, heavy characters asked for a high step (0.12-0.2 m) fell in tight arcs, turns on the spot and stops (the
+# random turns of docs/method.md, "High steps in turns": 7 of 120 walks fell, all with steps of 0.118 m or more, and
+# with the default step height none of those 7). Walks asked for the default step height or lower are the same bit
+# for bit.
+MANOEUVRE_CLEARANCE_MAX_L = 0.1
+MANOEUVRE_CLEARANCE_MIN_M = 0.08
+MANOEUVRE_SPEED = 0.3
+MANOEUVRE_RATE = 2.0
 
 
 def mix(a: float, b: float, k: float) -> float:
@@ -602,6 +613,7 @@ class WalkController:
         self._push = 0.0  # the push-off's share this tick (_push_share, once per tick)
         self._t_set = (-1.0, 0.0)  # a speed and its plan's step time (_push_share)
         self._fast = self._ff = 0.0  # and the brisk-walking and angular-momentum shares (likewise)
+        self._manoeuvre = 1.0  # the manoeuvring share (MANOEUVRE_*): a walk starts from standing
         self.steady_s = 0.0
         self._last_cmd_speed = 0.0  # the previous tick's commanded speed
         self._cmd_held_s = 0.0
@@ -792,6 +804,8 @@ class WalkController:
         self._push = self._push_share()
         # the brisk-walking and angular-momentum shares, read several times in the tick
         self._fast, self._ff = self._fast_share(), self._ff_share()
+        man_want = 1.0 if abs(cmd.yaw_rate_rps) >= ADAPT_YAW_MAX or self.speed < MANOEUVRE_SPEED else 0.0
+        self._manoeuvre += max(-MANOEUVRE_RATE * dt, min(MANOEUVRE_RATE * dt, man_want - self._manoeuvre))
         v_plan = self.speed * self.scale_now
         # the same speed (steady walking): the same plan (a stride longer than the norm's depends on the set point too)
         key = v_plan if self.length_scale <= 1.0 else (v_plan, self.speed)
@@ -1517,6 +1531,10 @@ class WalkController:
             # brisk walking: a step higher than FAST_CLEARANCE_MAX_L leg lengths is walked that high (never lower
             # than the brisk floor, CLEARANCE_MIN_M[1])
             c = mix(c, min(c, max(CLEARANCE_MIN_M[1], FAST_CLEARANCE_MAX_L * self.L)), self._fast)
+        if self._manoeuvre > 0.0 and c > floor:
+            # manoeuvring: likewise at most MANOEUVRE_CLEARANCE_MAX_L leg lengths (or the default step height)
+            cap = max(MANOEUVRE_CLEARANCE_MIN_M, MANOEUVRE_CLEARANCE_MAX_L * self.L)
+            c = mix(c, min(c, cap), self._manoeuvre)
         keys = swing_keys((lx, ly), (tgt.x, tgt.y), lz, self.b.ankle_height, c)
         # forwards by 85 % of the swing, then straight down: the foot never scuffs the floor moving
         x, y = interpolate_xy(keys, min(1.0, u / SWING_FORWARD_END))

@@ -361,12 +361,15 @@ class Simulation:
             # the route is re-read at half the control rate (~40 Hz: far quicker than the gait can follow)
             nav = self._nav_cmd = self.navigator.command(
                 meas.t, meas.com[0], meas.com[1], heading, self.controller.speed,
-                math.hypot(meas.com_vel[0], meas.com_vel[1]),
+                body_speed=abs(meas.com_vel[0] * math.cos(heading) + meas.com_vel[1] * math.sin(heading)),
             )  # fmt: skip
             self._cmd = Command(
                 speed_mps=nav.speed_mps,
                 yaw_rate_rps=nav.yaw_rate_rps,
-                stop=nav.done or nav.speed_mps <= 0.0 and abs(nav.yaw_rate_rps) < 1e-3,
+                stop=nav.done
+                or nav.speed_mps <= 0.0
+                and abs(nav.yaw_rate_rps) < 1e-3
+                and nav.mode != "settle",
             )
         self._ticks += 1
         if self._nav_cmd.done and self.reach_time is None:

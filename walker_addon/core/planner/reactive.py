@@ -39,8 +39,10 @@ TIGHT_PAD_M = 0.5  # ... and this much of the route before and after it
 ARC_LOOKAHEAD = 1.3
 # ... and the target may be this much further aside before turning on the spot
 ARC_TIP_EXTRA = math.radians(30.0)
-# a turn on the spot begins once the body itself (not only the gait's speed set point) is this slow (m/s)
+# a turn on the spot begins once the body itself (not only the gait's speed set point) is this slow (m/s, along its
+# heading; the sideways sway of stepping in place is about as fast), or after stepping in place for TIP_SETTLE_MAX_S
 TIP_BODY_SPEED = 0.15
+TIP_SETTLE_MAX_S = 2.0
 
 
 @dataclass(frozen=True)
@@ -64,8 +66,8 @@ class NavCommand:
     """One control command: forward speed (m/s, >= 0), yaw rate (rad/s, + = left), mode, done flag.
 
     ``mode`` is one of "walk", "arc" (a tight arc of the route, walked slowly: a sharp waypoint corner),
-    "turn" (target outside the field of view: gentle turn while walking),
-    "turn_in_place", "avoid", "stop" (no route), "done".
+    "turn" (target outside the field of view: gentle turn while walking), "settle" (stepping in place before a
+    turn on the spot, until the body has slowed down), "turn_in_place", "avoid", "stop" (no route), "done".
     """
 
     speed_mps: float
@@ -128,6 +130,7 @@ class Navigator:
         self.v_cmd = 0.0
         self.tip = False
         self.tip_turning = False  # turning on the spot (not still slowing down for it)
+        self.settle_since: float | None = None  # since when stepping in place, waiting for the body to slow
         self.avoid_side = 0  # +1 pass the obstacle on its left (turn left), -1 right, 0 none
         self.avoid_obstacle = -1
         self.avoid_until = -1.0
@@ -378,8 +381,8 @@ class Navigator:
         body_speed: float | None = None,
     ) -> NavCommand:
         """One control step. ``t`` in s, pose in world metres / rad (CCW from +x), ``speed_now`` (the gait's speed
-        set point) in m/s; ``body_speed``, the body's measured speed (m/s), when known: a turn on the spot waits
-        until it is under TIP_BODY_SPEED."""
+        set point) in m/s; ``body_speed``, the body's measured speed along its heading (m/s), when known: a turn
+        on the spot waits, stepping in place (mode "settle"), until it is under TIP_BODY_SPEED."""
         lim = self.lim
         dt = 0.0 if self.t_prev is None else max(0.0, t - self.t_prev)
         if self.t_prev is None:
@@ -490,13 +493,19 @@ class Navigator:
             self.tip = False
         if not self.tip:
             self.tip_turning = False
+            self.settle_since = None
         if self.tip:
-            # first slow down (at the acceleration limit), turning; the turn on the spot begins once the body
-            # itself is slow too (the set point leads it: turned from 0.4 m/s the step turns threw it over)
-            slow = self.tip_turning or body_speed is None or body_speed < TIP_BODY_SPEED
-            if self.v_cmd > 0.0 or v_now > 0.05 or not slow:
+            # first slow down (at the acceleration limit), turning
+            if self.v_cmd > 0.0 or v_now > 0.05:
                 w = math.copysign(min(self._w_max, v_now / R), phi_e)
                 return self._out(0.0, w, "avoid" if avoiding else "turn", dt, v_now)
+            # then step in place until the body itself has slowed down (the set point leads it: turned from
+            # 0.4 m/s the step turns threw the walker over), for at most TIP_SETTLE_MAX_S
+            if not self.tip_turning and body_speed is not None and body_speed >= TIP_BODY_SPEED:
+                if self.settle_since is None:
+                    self.settle_since = t
+                if t - self.settle_since < TIP_SETTLE_MAX_S:
+                    return self._out(0.0, 0.0, "settle", dt, v_now)
             self.tip_turning = True
             w = math.copysign(min(lim.yaw_rate_turn_max, 2.5 * abs(phi_e)), phi_e)
             return self._out(0.0, w, "turn_in_place", dt, v_now)

@@ -94,3 +94,36 @@ def test_high_step_in_brisk_walking_on_short_legs(height, mass, sex, seed):
     )
     assert s["status"] == "timeout" and not s["fell"], s["message"]
     assert s["mean_speed_mps"] >= 0.7 * 1.5, s["mean_speed_mps"]
+
+
+@pytest.mark.parametrize(
+    ("walker", "seed"),
+    [
+        ((1.645, 115.7, "female", 1.37, 0.71, 0.087, 0.12, 14.1), 891391),
+        ((1.634, 109.0, "male", 1.6, 0.82, 0.089, 0.79, 14.9), 722123),
+        ((1.924, 62.7, "female", 1.38, 1.02, 0.126, 0.07, -3.4), 733796),
+    ],
+)
+def test_brisk_walks_with_style_settings(walker, seed):
+    """Brisk walks (1.35-1.6 m/s) of random characters with every style setting drawn over its range fell in 19 of 60
+    walks of 30 s (with the default style none of the 60): short strides at a quick pace, arms held still, a trunk
+    leaning far forward or back. From 0.40 sqrt(g x leg length) to 0.47, where brisk walking begins, the stride is
+    now walked as the norm's, the arms swing at least normally and the lean is kept within 0-6 deg
+    (controller.BRISK_STYLE_*): 1 of 60 falls (docs/method.md, "Brisk walking with style settings"). Without it these
+    three fall at 8.7, 18.9 and 13.6 s."""
+    keys = (
+        "height_m",
+        "mass_kg",
+        "sex",
+        "speed_mps",
+        "step_length_scale",
+        "step_height_m",
+        "arm_swing_scale",
+    )
+    w = {**dict(zip(keys, walker[:7], strict=True)), "torso_lean_deg": walker[7]}
+    s = (
+        Simulation(parse_scenario({"version": 1, "seed": seed, "walker": w, "max_time_s": 30.0}))
+        .run()
+        .summary
+    )
+    assert s["status"] == "timeout" and not s["fell"], s["message"]

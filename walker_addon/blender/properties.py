@@ -81,7 +81,8 @@ class WalkerSettings(bpy.types.PropertyGroup):
         name="Step Length",
         description=(
             "Stride length relative to the human normal for this speed and leg length (1 = normal). Shorter strides "
-            "step quicker; above 1 the balance keeps the real steps close to the normal length"
+            "step quicker; above 1 the balance keeps the real steps close to the normal length. Walking fast it "
+            "fades to 1"
         ),
         default=_W.step_length_scale,
         min=0.7,
@@ -103,7 +104,7 @@ class WalkerSettings(bpy.types.PropertyGroup):
     )
     arm_swing_scale: FloatProperty(  # type: ignore[valid-type]
         name="Arm Swing",
-        description="Arm swing relative to normal (0 = arms still, 1 = normal, 2 = exaggerated)",
+        description="Arm swing relative to normal (0 = arms still, 1 = normal, 2 = exaggerated; at least 1 walking fast)",
         default=_W.arm_swing_scale,
         min=0.0,
         max=2.0,
@@ -111,7 +112,7 @@ class WalkerSettings(bpy.types.PropertyGroup):
     )
     torso_lean_deg: FloatProperty(  # type: ignore[valid-type]
         name="Torso Lean",
-        description="Forward lean of the trunk while walking, in degrees (negative leans back)",
+        description="Forward lean of the trunk while walking, in degrees (negative leans back; 0-6 walking fast)",
         default=_W.torso_lean_deg,
         min=-5.0,
         max=15.0,

@@ -423,6 +423,16 @@ FAST_CLEARANCE_MAX_L = 0.1
 # random turns of docs/method.md, "High steps in turns": 7 of 120 walks fell, all with steps of 0.118 m or more, and
 # with the default step height none of those 7). Walks asked for the default step height or lower are the same bit
 # for bit.
+# Walking fast with style settings: from BRISK_STYLE_VHAT[0] sqrt(g x leg length) (1.19 m/s for 1.75 m) to
+# BRISK_STYLE_VHAT[1] (where brisk walking, FAST_*, begins: 1.4 m/s for 1.75 m) the stride asked for fades to the
+# norm's (step_length_scale 1), the arm swing to at least the normal one and the trunk's lean into BRISK_LEAN_RAD.
+# Brisk walks (1.35-1.6 m/s) of random characters with every style setting drawn over its range fell in 19 of 60
+# walks of 30 s, and with the default style in none (docs/method.md, "Brisk walking with style settings"): short,
+# quick strides, arms held still, a trunk leaning far forward or back. The stride alone gave 13, the arms alone 10,
+# the lean alone 12, all three 1 (and 1 of another 120). Slower walks, and walks asked for the default style (or
+# arms swinging more, a lean within the range, at any speed), are the same bit for bit.
+BRISK_STYLE_VHAT = (0.40, 0.47)
+BRISK_LEAN_RAD = (0.0, math.radians(6.0))
 MANOEUVRE_CLEARANCE_MAX_L = 0.1
 MANOEUVRE_CLEARANCE_MIN_M = 0.08
 MANOEUVRE_SPEED = 0.3
@@ -568,8 +578,9 @@ class WalkController:
         self.lean = math.radians(style.torso_lean_deg)
         self.arm_scale = style.arm_swing_scale
         self.length_scale = style.step_length_scale
+        self._style = (self.lean, self.arm_scale, self.length_scale)  # as asked (BRISK_STYLE)
         # the last step plan and the speed it is for
-        self._plan_v: float | tuple[float, float] = 0.0
+        self._plan_v: tuple[float, ...] = (0.0, self.length_scale)
         self._plan = step_plan(0.0, self.L, self.length_scale)
         self.tel = GaitTelemetry()
         self.speed = 0.0
@@ -804,11 +815,23 @@ class WalkController:
         self._push = self._push_share()
         # the brisk-walking and angular-momentum shares, read several times in the tick
         self._fast, self._ff = self._fast_share(), self._ff_share()
+        # brisk walking with style settings (BRISK_STYLE_*): the norm's stride, arms swinging at least normally,
+        # the lean within BRISK_LEAN_RAD; exactly the style asked for below BRISK_STYLE_VHAT[0]
+        lean, arm, length = self._style
+        k = (self.speed / self.v_unit - BRISK_STYLE_VHAT[0]) / (BRISK_STYLE_VHAT[1] - BRISK_STYLE_VHAT[0])
+        if k > 0.0:
+            k = min(1.0, k)
+            lean = mix(lean, min(BRISK_LEAN_RAD[1], max(BRISK_LEAN_RAD[0], lean)), k)
+            arm = mix(arm, max(arm, 1.0), k)
+            length = mix(length, 1.0, k)
+        self.lean, self.arm_scale, self.length_scale = lean, arm, length
         man_want = 1.0 if abs(cmd.yaw_rate_rps) >= ADAPT_YAW_MAX or self.speed < MANOEUVRE_SPEED else 0.0
         self._manoeuvre += max(-MANOEUVRE_RATE * dt, min(MANOEUVRE_RATE * dt, man_want - self._manoeuvre))
         v_plan = self.speed * self.scale_now
-        # the same speed (steady walking): the same plan (a stride longer than the norm's depends on the set point too)
-        key = v_plan if self.length_scale <= 1.0 else (v_plan, self.speed)
+        # the same speed (steady walking): the same plan (a stride longer than the norm's depends on the set point too;
+        # the stride in use changes with the speed in brisk walking, BRISK_STYLE_*)
+        ls = self.length_scale
+        key = (v_plan, ls) if ls <= 1.0 else (v_plan, self.speed, ls)
         if key != self._plan_v:
             self._plan_v, self._plan = key, self._adapted_plan(v_plan)
         plan = self._plan

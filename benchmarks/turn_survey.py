@@ -1,0 +1,78 @@
+"""Turning round: random characters and walk styles, each sent to a goal behind it, through the full simulation.
+
+    uv run python -m benchmarks.turn_survey [--n 240] [--first 0] [--jobs 2]
+
+Walk i (its own seeded draw) is a character over the whole range (height 1.4-2.1 m, mass 40-120 kg, sex, speed
+0.6-1.6 m/s; for half of them the style settings at any allowed value) and one of two errands, 25 s at most:
+"rest", a goal 3-5 m behind it (150-180 deg either way), turned to on the spot from standing; or "walk", a waypoint
+3 m ahead and then a goal 3-5 m behind the start, so that it turns round after walking (on a waypoint's tight arc or
+on the spot). Printed: per errand, how many reached the goal, fell or ran out of time; then every walk that did not
+reach, with its character.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import multiprocessing as mp
+import random
+from typing import Any
+
+
+def turn_scenario(i: int) -> tuple[dict[str, Any], str]:
+    """Scenario document number ``i`` and its errand ("rest" or "walk"); always the same for the same ``i``."""
+    r = random.Random(5000 + i)
+    w: dict[str, Any] = {
+        "height_m": round(r.uniform(1.4, 2.1), 3),
+        "mass_kg": round(r.uniform(40, 120), 1),
+        "sex": r.choice(["male", "female"]),
+        "speed_mps": round(r.uniform(0.6, 1.6), 2),
+    }
+    if r.random() < 0.5:
+        w.update(
+            step_length_scale=round(r.uniform(0.7, 1.3), 2),
+            step_height_m=round(r.uniform(0.03, 0.2), 3),
+            arm_swing_scale=round(r.uniform(0, 2), 2),
+            torso_lean_deg=round(r.uniform(-5, 15), 1),
+        )
+    a = math.radians(r.choice([150, 165, 180, -150, -165, -180]) + r.uniform(-10, 10))
+    d = r.uniform(3, 5)
+    errand = r.choice(["rest", "walk"])
+    doc: dict[str, Any] = {"version": 1, "walker": w, "seed": r.randrange(1, 10**6), "max_time_s": 25.0}
+    x0 = 0.0 if errand == "rest" else 3.0
+    if errand == "walk":
+        doc["waypoints"] = [[3.0, 0.0]]
+    doc["goal"] = {
+        "position": [round(x0 + d * math.cos(a), 2), round(d * math.sin(a), 2)],
+        "tolerance_m": 0.4,
+    }
+    return doc, errand
+
+
+def _run(i: int) -> tuple[int, str, str, dict]:
+    from walker_addon.core.scenario import parse_scenario
+    from walker_addon.core.simulation import simulate
+
+    doc, errand = turn_scenario(i)
+    return i, errand, simulate(parse_scenario(doc)).summary["status"], doc["walker"]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--n", type=int, default=240)
+    ap.add_argument("--first", type=int, default=0)
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args()
+    with mp.Pool(a.jobs) as pool:
+        rows = pool.map(_run, range(a.first, a.first + a.n), chunksize=1)
+    for errand in ("rest", "walk"):
+        rr = [r for r in rows if r[1] == errand]
+        counts = ", ".join(f"{k} {sum(r[2] == k for r in rr)}" for k in ("reached", "fell", "timeout"))
+        print(f"{errand}: {len(rr)} walks: {counts}")
+    for i, errand, status, w in rows:
+        if status != "reached":
+            print(f"  {i} ({errand}): {status}, {w}")
+
+
+if __name__ == "__main__":
+    main()

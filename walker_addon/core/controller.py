@@ -428,8 +428,8 @@ FAST_CLEARANCE_MAX_L = 0.1
 # norm's (step_length_scale 1), the arm swing to at least the normal one and the trunk's lean into BRISK_LEAN_RAD.
 # Brisk walks (1.35-1.6 m/s) of random characters with every style setting drawn over its range fell in 19 of 60
 # walks of 30 s, and with the default style in none (docs/method.md, "Brisk walking with style settings"): short,
-# quick strides, arms held still, a trunk leaning far forward or back. The stride alone gave 13, the arms alone 10,
-# the lean alone 12, all three 1 (and 1 of another 120). Slower walks, and walks asked for the default style (or
+# quick strides, arms held still, a trunk leaning far forward or back. Over brisk walking's share alone the stride
+# gave 13, the arms 10, the lean 12 and the three 4; the three from BRISK_STYLE_VHAT[0] 1 (and 1 of another 120). Slower walks, and walks asked for the default style (or
 # arms swinging more, a lean within the range, at any speed), are the same bit for bit.
 BRISK_STYLE_VHAT = (0.40, 0.47)
 BRISK_LEAN_RAD = (0.0, math.radians(6.0))

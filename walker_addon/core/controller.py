@@ -423,20 +423,21 @@ FAST_CLEARANCE_MAX_L = 0.1
 # random turns of docs/method.md, "High steps in turns": 7 of 120 walks fell, all with steps of 0.118 m or more, and
 # with the default step height none of those 7). Walks asked for the default step height or lower are the same bit
 # for bit.
+MANOEUVRE_CLEARANCE_MAX_L = 0.1
+MANOEUVRE_CLEARANCE_MIN_M = 0.08
+MANOEUVRE_SPEED = 0.3
+MANOEUVRE_RATE = 2.0
 # Walking fast with style settings: from BRISK_STYLE_VHAT[0] sqrt(g x leg length) (1.19 m/s for 1.75 m) to
 # BRISK_STYLE_VHAT[1] (where brisk walking, FAST_*, begins: 1.4 m/s for 1.75 m) the stride asked for fades to the
 # norm's (step_length_scale 1), the arm swing to at least the normal one and the trunk's lean into BRISK_LEAN_RAD.
 # Brisk walks (1.35-1.6 m/s) of random characters with every style setting drawn over its range fell in 19 of 60
 # walks of 30 s, and with the default style in none (docs/method.md, "Brisk walking with style settings"): short,
 # quick strides, arms held still, a trunk leaning far forward or back. Over brisk walking's share alone the stride
-# gave 13, the arms 10, the lean 12 and the three 4; the three from BRISK_STYLE_VHAT[0] 1 (and 1 of another 120). Slower walks, and walks asked for the default style (or
-# arms swinging more, a lean within the range, at any speed), are the same bit for bit.
+# gave 13, the arms 10, the lean 12 and the three 4; the three from BRISK_STYLE_VHAT[0] 1 (and 1 of another 120).
+# Slower walks, and walks asked for the default style (or for arms swinging more, a lean within the range) at any
+# speed, are the same bit for bit.
 BRISK_STYLE_VHAT = (0.40, 0.47)
 BRISK_LEAN_RAD = (0.0, math.radians(6.0))
-MANOEUVRE_CLEARANCE_MAX_L = 0.1
-MANOEUVRE_CLEARANCE_MIN_M = 0.08
-MANOEUVRE_SPEED = 0.3
-MANOEUVRE_RATE = 2.0
 
 
 def mix(a: float, b: float, k: float) -> float:
@@ -578,7 +579,7 @@ class WalkController:
         self.lean = math.radians(style.torso_lean_deg)
         self.arm_scale = style.arm_swing_scale
         self.length_scale = style.step_length_scale
-        self._style = (self.lean, self.arm_scale, self.length_scale)  # as asked (BRISK_STYLE)
+        self._style = (self.lean, self.arm_scale, self.length_scale)  # as asked (BRISK_STYLE_*)
         # the last step plan and the speed it is for
         self._plan_v: tuple[float, ...] = (0.0, self.length_scale)
         self._plan = step_plan(0.0, self.L, self.length_scale)

@@ -366,10 +366,9 @@ class Simulation:
             self._cmd = Command(
                 speed_mps=nav.speed_mps,
                 yaw_rate_rps=nav.yaw_rate_rps,
+                # no route or the goal reached, but not while stepping in place before a turn on the spot
                 stop=nav.done
-                or nav.speed_mps <= 0.0
-                and abs(nav.yaw_rate_rps) < 1e-3
-                and nav.mode != "settle",
+                or (nav.speed_mps <= 0.0 and abs(nav.yaw_rate_rps) < 1e-3 and nav.mode != "settle"),
             )
         self._ticks += 1
         if self._nav_cmd.done and self.reach_time is None:

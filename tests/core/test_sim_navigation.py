@@ -167,7 +167,8 @@ def test_high_steps_are_walked_lower_in_turns(walker, goal, waypoints, seed):
     """Short, heavy (or very light) characters asked for a high step (0.12-0.2 m) fell in tight arcs and turns on the
     spot: 7 of 120 random turns fell, all with steps of 0.118 m or more, none of the 7 with the default step height.
     While manoeuvring the swing is now at most 0.1 leg lengths (or 0.08 m) high (controller.MANOEUVRE_*): 1 of 240
-    falls (docs/method.md, "High steps in turns")."""
+    fell, none with brisk walking's style bounds too (docs/method.md, "High steps in turns"). Each of these three
+    falls without the bound."""
     keys = ("height_m", "mass_kg", "sex", "speed_mps", "step_length_scale", "step_height_m", "arm_swing_scale")  # fmt: skip
     w = {**dict(zip(keys, walker[:7], strict=True)), "torso_lean_deg": walker[7]}
     doc = {

@@ -2,8 +2,9 @@
 over its range and with the default style, straight, through the full simulation.
 
     uv run python -m benchmarks.style_survey [--n 60] [--first 0] [--seconds 30] [--jobs 2] [--styled-only]
+        [--speeds 1.35 1.6]
 
-Walk i (its own seeded draw): height 1.4-2.1 m, mass 40-120 kg, sex, speed 1.35-1.6 m/s, a start seed; and a style:
+Walk i (its own seeded draw): height 1.4-2.1 m, mass 40-120 kg, sex, speed from --speeds, a start seed; and a style:
 step_length_scale 0.7-1.3, step_height_m 0.03-0.2, arm_swing_scale 0-2, torso_lean_deg -5 to 15. Printed: for the
 styled and the default walks, how many fell and the median of the speed walked over the speed set point (the speed
 asked for, or the character's fastest if that is slower); then each styled walk that fell, with its style.
@@ -18,14 +19,16 @@ import statistics
 from typing import Any
 
 
-def style_walk(i: int) -> tuple[dict[str, Any], dict[str, Any], int]:
+def style_walk(
+    i: int, speeds: tuple[float, float] = (1.35, 1.6)
+) -> tuple[dict[str, Any], dict[str, Any], int]:
     """Walk number ``i``: (character and speed, style settings, seed); always the same for the same ``i``."""
     r = random.Random(9000 + i)
     w = {
         "height_m": round(r.uniform(1.4, 2.1), 3),
         "mass_kg": round(r.uniform(40, 120), 1),
         "sex": r.choice(["male", "female"]),
-        "speed_mps": round(r.uniform(1.35, 1.6), 2),
+        "speed_mps": round(r.uniform(*speeds), 2),
     }
     style = {
         "step_length_scale": round(r.uniform(0.7, 1.3), 2),
@@ -36,12 +39,12 @@ def style_walk(i: int) -> tuple[dict[str, Any], dict[str, Any], int]:
     return w, style, r.randrange(1, 10**6)
 
 
-def _run(case: tuple[int, bool, float]) -> tuple[int, bool, bool, float]:
+def _run(case: tuple[int, bool, float, tuple[float, float]]) -> tuple[int, bool, bool, float]:
     from walker_addon.core.scenario import parse_scenario
     from walker_addon.core.simulation import simulate
 
-    i, styled, seconds = case
-    w, style, seed = style_walk(i)
+    i, styled, seconds, speeds = case
+    w, style, seed = style_walk(i, speeds)
     walker = {**w, **style} if styled else w
     s = simulate(
         parse_scenario({"version": 1, "seed": seed, "walker": walker, "max_time_s": seconds})
@@ -56,9 +59,13 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=30.0)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--styled-only", action="store_true", help="skip the walks with the default style")
+    ap.add_argument(
+        "--speeds", type=float, nargs=2, default=(1.35, 1.6), help="the range speeds are drawn from"
+    )
     a = ap.parse_args()
     kinds = (True,) if a.styled_only else (True, False)
-    cases = [(i, styled, a.seconds) for i in range(a.first, a.first + a.n) for styled in kinds]
+    speeds = (a.speeds[0], a.speeds[1])
+    cases = [(i, styled, a.seconds, speeds) for i in range(a.first, a.first + a.n) for styled in kinds]
     with mp.Pool(a.jobs) as pool:
         rows = pool.map(_run, cases, chunksize=1)
     for styled in kinds:
@@ -70,7 +77,8 @@ def main() -> None:
         )
     for i, styled, fell, _ in rows:
         if styled and fell:
-            print(f"  {i}: {style_walk(i)[0]} {style_walk(i)[1]}")
+            w, style, _ = style_walk(i, speeds)
+            print(f"  {i}: {w} {style}")
 
 
 if __name__ == "__main__":

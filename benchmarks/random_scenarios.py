@@ -157,7 +157,8 @@ def result_problems(sim, res) -> list[str]:
 
 def check_scenario(doc: dict) -> dict[str, Any]:
     """Walk ``doc`` and check its result: ``{"status", "message", "problems": [...], "pushed", "goal",
-    "collided"}``; an invalid scenario gives status "invalid" (the generator never makes one)."""
+    "collided"}`` (``pushed``: the scenario has pushes, and for a fall one began before it); an invalid scenario
+    gives status "invalid" (the generator never makes one)."""
     from walker_addon.core.scenario import ScenarioError, parse_scenario
     from walker_addon.core.simulation import Simulation
 
@@ -171,6 +172,8 @@ def check_scenario(doc: dict) -> dict[str, Any]:
         res = sim.run()
         s = res.summary
         out.update(status=s["status"], message=s["message"], collided=bool(s["collided"]))
+        if s["fell"]:  # pushed before the fall, that is
+            out["pushed"] = any(p["time_s"] <= s["fall_time_s"] for p in doc.get("pushes", ()))
         out["problems"] = result_problems(sim, res)
     except Exception:  # reported, not raised: the survey goes on
         out.update(status="crash", message="", collided=False)

@@ -1,13 +1,14 @@
 """Random scenarios through the full simulation: every field of the scenario drawn over its allowed range.
 
     uv run python -m benchmarks.random_scenarios [--n 100] [--first 0] [--seconds 20] [--jobs 2]
-        [--push-force 80] [--push-duration 0.25]
+        [--push-force 80] [--push-duration 0.25] [--dense]
 
 Scenario i is drawn from its own seeded generator (:func:`random_scenario`), so any line of the output can be
 walked again alone (``--first i --n 1``). Each draws a character over the whole range (height, mass, sex, speed,
 and for half of them the style settings at any allowed value), a start anywhere at any heading, a goal at
 0.3-12 m (none for 30 %; waypoints for 30 % of the rest), up to 6 obstacles (boxes, cylinders, polygons) and for
 40 % up to 3 pushes on any body (each force component up to ``--push-force`` N, for up to ``--push-duration`` s).
+With ``--dense`` each is instead a goal 6-14 m away past 4-10 obstacles near the way (:func:`dense_scenario`).
 
 Checked for every walk (:func:`check_scenario`), and reported as a problem: an exception; a MuJoCo warning; a
 result whose arrays disagree in length or hold NaN; a replay of the result that is not bit for bit the
@@ -121,6 +122,45 @@ def random_scenario(i: int, seconds: float = 20.0, push_force_n: float = 80.0, p
     return doc
 
 
+def dense_scenario(i: int, seconds: float = 45.0) -> dict:
+    """Dense scenario number ``i`` (``--dense``): a character (1.4-2.1 m, 45-110 kg, 0.6-1.5 m/s, the default style)
+    sent to a goal 6-14 m away past 4-10 random obstacles placed near the straight line to it (for 40 % through a
+    waypoint beside the way); no pushes."""
+    r = random.Random(3000 + i)
+    w = {
+        "height_m": round(r.uniform(1.4, 2.1), 3),
+        "mass_kg": round(r.uniform(45, 110), 1),
+        "sex": r.choice(("male", "female")),
+        "speed_mps": _r2(r.uniform(0.6, 1.5)),
+    }
+    d, a = r.uniform(6, 14), r.uniform(-math.pi, math.pi)
+    gx, gy = d * math.cos(a), d * math.sin(a)
+    obstacles = []
+    for _ in range(r.randint(4, 10)):
+        f = r.uniform(0.2, 0.8)
+        ox, oy = f * gx + r.uniform(-1.5, 1.5), f * gy + r.uniform(-1.5, 1.5)
+        o = _obstacle(r, ox, oy)
+        if "center" in o:
+            o["center"] = [_r2(ox), _r2(oy)]
+        else:  # the polygon moved so that its vertices' mean is there
+            cx = sum(q[0] for q in o["points"]) / len(o["points"])
+            cy = sum(q[1] for q in o["points"]) / len(o["points"])
+            o["points"] = [[round(q[0] - cx + ox, 3), round(q[1] - cy + oy, 3)] for q in o["points"]]
+        obstacles.append(o)
+    doc: dict[str, Any] = {
+        "version": 1,
+        "walker": w,
+        "seed": r.randrange(1, 10**6),
+        "max_time_s": seconds,
+        "start": {"position": [0, 0], "heading_deg": round(r.uniform(-180, 180), 1)},
+        "goal": {"position": [_r2(gx), _r2(gy)], "tolerance_m": _r2(r.uniform(0.3, 0.8))},
+        "obstacles": obstacles,
+    }
+    if r.random() < 0.4:
+        doc["waypoints"] = [[_r2(gx * 0.5 + r.uniform(-3, 3)), _r2(gy * 0.5 + r.uniform(-3, 3))]]
+    return doc
+
+
 def result_problems(sim, res) -> list[str]:
     """What is wrong with the finished :class:`~walker_addon.core.simulation.Simulation` ``sim`` and its result
     ``res``: MuJoCo warnings, arrays that disagree in length or hold NaN, a replay that is not bit for bit the
@@ -181,9 +221,9 @@ def check_scenario(doc: dict) -> dict[str, Any]:
     return out
 
 
-def _run(args: tuple[int, float, float, float]) -> tuple[int, dict]:
-    i, seconds, force, dur = args
-    return i, check_scenario(random_scenario(i, seconds, force, dur))
+def _run(args: tuple[int, float, float, float, bool]) -> tuple[int, dict]:
+    i, seconds, force, dur, dense = args
+    return i, check_scenario(dense_scenario(i, seconds) if dense else random_scenario(i, seconds, force, dur))
 
 
 def main() -> int:
@@ -194,8 +234,9 @@ def main() -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--push-force", type=float, default=80.0, help="largest push force component (N)")
     ap.add_argument("--push-duration", type=float, default=0.25, help="longest push (s)")
+    ap.add_argument("--dense", action="store_true", help="goals past obstacles near the way (dense_scenario)")
     a = ap.parse_args()
-    cases = [(i, a.seconds, a.push_force, a.push_duration) for i in range(a.first, a.first + a.n)]
+    cases = [(i, a.seconds, a.push_force, a.push_duration, a.dense) for i in range(a.first, a.first + a.n)]
     rows: dict[int, dict] = {}
     with mp.Pool(a.jobs) as pool:
         for i, row in pool.imap_unordered(_run, cases):
@@ -216,6 +257,8 @@ def main() -> int:
         f"({', '.join(str(i) for i, r in sorted(rows.items()) if r['status'] == 'fell' and not r['pushed']) or '-'})"
     )
     print(f"goal-less walks that walked into an obstacle: {len(into)} ({', '.join(map(str, into)) or '-'})")
+    hit = [i for i, r in sorted(rows.items()) if r["goal"] and r["collided"]]
+    print(f"walks to a goal that touched an obstacle: {len(hit)} ({', '.join(map(str, hit)) or '-'})")
     print(f"problems (exception, warning, replay, file): {len(bad)} ({', '.join(map(str, bad)) or '-'})")
     return 1 if bad else 0
 

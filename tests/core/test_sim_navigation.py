@@ -181,3 +181,24 @@ def test_high_steps_are_walked_lower_in_turns(walker, goal, waypoints, seed):
     }
     s = simulate(parse_scenario(doc)).summary
     assert s["status"] == "reached" and not s["fell"], s["message"]
+
+
+def test_a_walk_with_no_goal_stops_in_front_of_an_obstacle():
+    """A walk with no goal walks straight ahead; a wall across its way 5 m on stops it, at its half-width and a margin
+    short of it (navigation.STOP_AHEAD_*). Before, it walked into the wall: of 400 random scenarios 9 such walks fell."""
+    doc = {
+        "version": 1,
+        "walker": {"speed_mps": 1.3},
+        "obstacles": [{"shape": "box", "center": [5.0, 0.0], "size": [0.3, 4.0, 1.5]}],
+        "max_time_s": 15.0,
+    }
+    res = simulate(parse_scenario(doc))
+    s = res.summary
+    assert s["status"] == "timeout" and not s["fell"] and not s["collided"], s["message"]
+    assert "stopped in front of an obstacle" in s["message"]
+    assert 4.85 - 0.25 - 0.8 < res.com[-1, 0] < 4.85 - 0.25, res.com[
+        -1, 0
+    ]  # stopped, within 0.8 m of the wall
+    # and without obstacles the walk is the plain straight walk
+    plain = simulate(parse_scenario({**doc, "obstacles": []})).summary
+    assert plain["message"] == "walked for 15 s (no goal given)"

@@ -434,7 +434,11 @@ class Simulation:
             return
         if self.step >= self.max_steps:
             if self.scenario.goal is None:
-                self._finish("timeout", f"walked for {self.scenario.max_time_s:g} s (no goal given)")
+                msg = f"walked for {self.scenario.max_time_s:g} s (no goal given)"
+                stopped = getattr(self.navigator, "stopped_at", None)
+                if stopped is not None:
+                    msg += f"; stopped in front of an obstacle in the way at t = {stopped:.2f} s"
+                self._finish("timeout", msg)
             elif self.reach_time is not None:
                 self._finish("reached", f"reached the goal at t = {self.reach_time:.2f} s")
             else:

@@ -33,12 +33,11 @@ class StraightNavigator:
         self.plan_xy = np.zeros((0, 2))
         self.unreachable = False
         self.message = ""
-        self.omap = None  # no obstacle map: nothing planned
-        self._map = None
+        self.omap = None  # the obstacles' map (for the stop in front of one, and the start's check), if any
         if obstacles:
             from .planner import ObstacleMap
 
-            self._map = ObstacleMap(obstacles)
+            self.omap = ObstacleMap(obstacles)
         self._reach = half_width_m + STOP_AHEAD_CLEARANCE_M
         self.v_cmd = speed
         self.t_prev: float | None = None
@@ -47,7 +46,7 @@ class StraightNavigator:
     def command(
         self, t: float, x: float, y: float, heading: float, speed_now: float, body_speed: float | None = None
     ) -> NavCommand:
-        if self._map is None:
+        if self.omap is None:
             return NavCommand(self.speed, 0.0)
         dt = 0.0 if self.t_prev is None else max(0.0, t - self.t_prev)
         self.t_prev = t
@@ -58,7 +57,7 @@ class StraightNavigator:
             ahead = v * v / (2.0 * STOP_AHEAD_DECEL) + STOP_AHEAD_M
             s = np.arange(0.0, ahead + 1e-9, 0.1)
             pts = np.column_stack([x + s * math.cos(heading), y + s * math.sin(heading)])
-            if float(self._map.clearance(pts, self._reach + 0.1).min()) < self._reach:
+            if float(self.omap.clearance(pts, self._reach + 0.1).min()) < self._reach:
                 self.stopped_at, self.v_cmd = t, v
         if self.stopped_at is None:
             return NavCommand(self.speed, 0.0)

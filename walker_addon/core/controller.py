@@ -571,6 +571,9 @@ class WalkController:
         # man's sole and the women's from about 1.52 m reach COP_TOE: the same walks bit for bit.
         self._cop_toe = min(COP_TOE, self._cop_box[1])
         self.clearance = style.step_height_m
+        # the swing's clearance while manoeuvring (MANOEUVRE_*), and whether that bounds the step asked for at all
+        self._manoeuvre_cap = max(MANOEUVRE_CLEARANCE_MIN_M, MANOEUVRE_CLEARANCE_MAX_L * self.L)
+        self._manoeuvre_binds = self.clearance > self._manoeuvre_cap
         self._v_max = min(SPEED_MAX_FR * self.v_unit, speed_for_step_time(MAX_SPEED_STEP_S, self.L))
         self._turn_t_max = MAX_STEP_TIME_S * min(1.0, math.sqrt(self.L / TURN_T_LEG_M))  # s: steps in a turn
         self._foot_prev: dict[str, tuple[float, float, float, float]] = {}  # swing foot at the last tick
@@ -580,6 +583,9 @@ class WalkController:
         self.arm_scale = style.arm_swing_scale
         self.length_scale = style.step_length_scale
         self._style = (self.lean, self.arm_scale, self.length_scale)  # as asked (BRISK_STYLE_*)
+        # ... and whether walking fast bounds it at all (the default style it does not)
+        lo, hi = BRISK_LEAN_RAD
+        self._style_bounded = not lo <= self.lean <= hi or self.arm_scale < 1.0 or self.length_scale != 1.0
         # the last step plan and the speed it is for
         self._plan_v: tuple[float, ...] = (0.0, self.length_scale)
         self._plan = step_plan(0.0, self.L, self.length_scale)
@@ -818,16 +824,18 @@ class WalkController:
         self._fast, self._ff = self._fast_share(), self._ff_share()
         # brisk walking with style settings (BRISK_STYLE_*): the norm's stride, arms swinging at least normally,
         # the lean within BRISK_LEAN_RAD; exactly the style asked for below BRISK_STYLE_VHAT[0]
-        lean, arm, length = self._style
-        k = (self.speed / self.v_unit - BRISK_STYLE_VHAT[0]) / (BRISK_STYLE_VHAT[1] - BRISK_STYLE_VHAT[0])
-        if k > 0.0:
-            k = min(1.0, k)
-            lean = mix(lean, min(BRISK_LEAN_RAD[1], max(BRISK_LEAN_RAD[0], lean)), k)
-            arm = mix(arm, max(arm, 1.0), k)
-            length = mix(length, 1.0, k)
-        self.lean, self.arm_scale, self.length_scale = lean, arm, length
-        man_want = 1.0 if abs(cmd.yaw_rate_rps) >= ADAPT_YAW_MAX or self.speed < MANOEUVRE_SPEED else 0.0
-        self._manoeuvre += max(-MANOEUVRE_RATE * dt, min(MANOEUVRE_RATE * dt, man_want - self._manoeuvre))
+        if self._style_bounded:
+            lean, arm, length = self._style
+            k = (self.speed / self.v_unit - BRISK_STYLE_VHAT[0]) / (BRISK_STYLE_VHAT[1] - BRISK_STYLE_VHAT[0])
+            if k > 0.0:
+                k = min(1.0, k)
+                lean = mix(lean, min(BRISK_LEAN_RAD[1], max(BRISK_LEAN_RAD[0], lean)), k)
+                arm = mix(arm, max(arm, 1.0), k)
+                length = mix(length, 1.0, k)
+            self.lean, self.arm_scale, self.length_scale = lean, arm, length
+        if self._manoeuvre_binds:
+            man_want = 1.0 if abs(cmd.yaw_rate_rps) >= ADAPT_YAW_MAX or self.speed < MANOEUVRE_SPEED else 0.0
+            self._manoeuvre += max(-MANOEUVRE_RATE * dt, min(MANOEUVRE_RATE * dt, man_want - self._manoeuvre))
         v_plan = self.speed * self.scale_now
         # the same speed (steady walking): the same plan (a stride longer than the norm's depends on the set point too;
         # the stride in use changes with the speed in brisk walking, BRISK_STYLE_*)
@@ -1555,10 +1563,9 @@ class WalkController:
             # brisk walking: a step higher than FAST_CLEARANCE_MAX_L leg lengths is walked that high (never lower
             # than the brisk floor, CLEARANCE_MIN_M[1])
             c = mix(c, min(c, max(CLEARANCE_MIN_M[1], FAST_CLEARANCE_MAX_L * self.L)), self._fast)
-        if self._manoeuvre > 0.0 and c > floor:
+        if self._manoeuvre_binds and c > floor:
             # manoeuvring: likewise at most MANOEUVRE_CLEARANCE_MAX_L leg lengths (or the default step height)
-            cap = max(MANOEUVRE_CLEARANCE_MIN_M, MANOEUVRE_CLEARANCE_MAX_L * self.L)
-            c = mix(c, min(c, cap), self._manoeuvre)
+            c = mix(c, min(c, self._manoeuvre_cap), self._manoeuvre)
         keys = swing_keys((lx, ly), (tgt.x, tgt.y), lz, self.b.ankle_height, c)
         # forwards by 85 % of the swing, then straight down: the foot never scuffs the floor moving
         x, y = interpolate_xy(keys, min(1.0, u / SWING_FORWARD_END))

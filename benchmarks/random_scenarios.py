@@ -68,22 +68,34 @@ def _obstacle(r: random.Random, sx: float, sy: float) -> dict[str, Any]:
     return {"shape": "polygon", "points": pts, "height": h}
 
 
+def random_walker(
+    r: random.Random, mass_kg: tuple[float, float] = (40.0, 120.0), speeds: tuple[float, float] = (0.6, 1.6)
+) -> dict[str, Any]:
+    """A character drawn from ``r``: height 1.4-2.1 m, mass and speed over the ranges given, either sex."""
+    return {
+        "height_m": round(r.uniform(1.4, 2.1), 3),
+        "mass_kg": round(r.uniform(*mass_kg), 1),
+        "sex": r.choice(("male", "female")),
+        "speed_mps": _r2(r.uniform(*speeds)),
+    }
+
+
+def random_style(r: random.Random) -> dict[str, Any]:
+    """Every style setting drawn from ``r`` over its allowed range."""
+    return {
+        "step_length_scale": _r2(r.uniform(0.7, 1.3)),
+        "step_height_m": round(r.uniform(0.03, 0.2), 3),
+        "arm_swing_scale": _r2(r.uniform(0, 2)),
+        "torso_lean_deg": round(r.uniform(-5, 15), 1),
+    }
+
+
 def random_scenario(i: int, seconds: float = 20.0, push_force_n: float = 80.0, push_s: float = 0.25) -> dict:
     """Scenario document number ``i`` (always the same for the same arguments)."""
     r = random.Random(1000 + i)
-    w: dict[str, Any] = {
-        "height_m": round(r.uniform(1.4, 2.1), 3),
-        "mass_kg": round(r.uniform(40, 120), 1),
-        "sex": r.choice(("male", "female")),
-        "speed_mps": _r2(r.uniform(0.6, 1.6)),
-    }
+    w = random_walker(r)
     if r.random() < 0.5:
-        w.update(
-            step_length_scale=_r2(r.uniform(0.7, 1.3)),
-            step_height_m=round(r.uniform(0.03, 0.2), 3),
-            arm_swing_scale=_r2(r.uniform(0, 2)),
-            torso_lean_deg=round(r.uniform(-5, 15), 1),
-        )
+        w.update(random_style(r))
     doc: dict[str, Any] = {
         "version": 1,
         "walker": w,
@@ -127,12 +139,7 @@ def dense_scenario(i: int, seconds: float = 45.0) -> dict:
     sent to a goal 6-14 m away past 4-10 random obstacles placed near the straight line to it (for 40 % through a
     waypoint beside the way); no pushes."""
     r = random.Random(3000 + i)
-    w = {
-        "height_m": round(r.uniform(1.4, 2.1), 3),
-        "mass_kg": round(r.uniform(45, 110), 1),
-        "sex": r.choice(("male", "female")),
-        "speed_mps": _r2(r.uniform(0.6, 1.5)),
-    }
+    w = random_walker(r, (45.0, 110.0), (0.6, 1.5))
     d, a = r.uniform(6, 14), r.uniform(-math.pi, math.pi)
     gx, gy = d * math.cos(a), d * math.sin(a)
     obstacles = []

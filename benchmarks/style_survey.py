@@ -18,24 +18,16 @@ import random
 import statistics
 from typing import Any
 
+from benchmarks.random_scenarios import random_style, random_walker
+
 
 def style_walk(
     i: int, speeds: tuple[float, float] = (1.35, 1.6)
 ) -> tuple[dict[str, Any], dict[str, Any], int]:
     """Walk number ``i``: (character and speed, style settings, seed); always the same for the same ``i``."""
     r = random.Random(9000 + i)
-    w = {
-        "height_m": round(r.uniform(1.4, 2.1), 3),
-        "mass_kg": round(r.uniform(40, 120), 1),
-        "sex": r.choice(["male", "female"]),
-        "speed_mps": round(r.uniform(*speeds), 2),
-    }
-    style = {
-        "step_length_scale": round(r.uniform(0.7, 1.3), 2),
-        "step_height_m": round(r.uniform(0.03, 0.2), 3),
-        "arm_swing_scale": round(r.uniform(0, 2), 2),
-        "torso_lean_deg": round(r.uniform(-5, 15), 1),
-    }
+    w = random_walker(r, speeds=speeds)
+    style = random_style(r)
     return w, style, r.randrange(1, 10**6)
 
 

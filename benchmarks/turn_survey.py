@@ -18,23 +18,15 @@ import multiprocessing as mp
 import random
 from typing import Any
 
+from benchmarks.random_scenarios import random_style, random_walker
+
 
 def turn_scenario(i: int) -> tuple[dict[str, Any], str]:
     """Scenario document number ``i`` and its errand ("rest" or "walk"); always the same for the same ``i``."""
     r = random.Random(5000 + i)
-    w: dict[str, Any] = {
-        "height_m": round(r.uniform(1.4, 2.1), 3),
-        "mass_kg": round(r.uniform(40, 120), 1),
-        "sex": r.choice(["male", "female"]),
-        "speed_mps": round(r.uniform(0.6, 1.6), 2),
-    }
+    w = random_walker(r)
     if r.random() < 0.5:
-        w.update(
-            step_length_scale=round(r.uniform(0.7, 1.3), 2),
-            step_height_m=round(r.uniform(0.03, 0.2), 3),
-            arm_swing_scale=round(r.uniform(0, 2), 2),
-            torso_lean_deg=round(r.uniform(-5, 15), 1),
-        )
+        w.update(random_style(r))
     a = math.radians(r.choice([150, 165, 180, -150, -165, -180]) + r.uniform(-10, 10))
     d = r.uniform(3, 5)
     errand = r.choice(["rest", "walk"])

@@ -500,11 +500,17 @@ def test_recovers_from_sideways_pushes_in_every_phase(force_y):
     survives all 24 since the straight walk's wide step hurries more and may go wider (controller.
     HURRY_WIDE_RATE_STRAIGHT, LAT_MAX_STRAIGHT; 22 before; of all its 72 pushes of 100-200 N, 66 against 54, and 68
     since a hurried step carries its sole level, HURRIED_LEVEL_S). These are the pushes at 13 s."""
+    _survives_sideways_pushes_at_13_s({"speed_mps": 1.3}, force_y, after_s=5.0)
+
+
+def _survives_sideways_pushes_at_13_s(walker: dict, force_y: float, after_s: float) -> None:
+    """0.2 s torso pushes of ``force_y`` N at four phases of a step from 13 s: each walk, ``after_s`` past the push,
+    has not fallen."""
     for t in (13.0, 13.15, 13.3, 13.45):
         doc = {
             "version": 1,
-            "walker": {"speed_mps": 1.3},
-            "max_time_s": t + 5.0,
+            "walker": walker,
+            "max_time_s": t + after_s,
             "pushes": [{"time_s": t, "body": "torso", "force_n": [0.0, force_y, 0.0], "duration_s": 0.2}],
         }
         s = Simulation(parse_scenario(doc)).run().summary
@@ -519,15 +525,8 @@ def test_short_walker_steps_out_wide_and_soon_after_a_sideways_push(force_y):
     the walker fell stepping after it: 3 of these 8 pushes threw it (+y at 13.0 and 13.15 s, -y at 13.45 s); over the
     72 pushes of 100-200 N at 9, 13 and 21 s it survives 44 against 24 (53 since a hurried step carries its sole
     level, controller.HURRIED_LEVEL_S)."""
-    for t in (13.0, 13.15, 13.3, 13.45):
-        doc = {
-            "version": 1,
-            "walker": {"height_m": 1.5, "mass_kg": 70.0 * (1.5 / 1.75) ** 2, "speed_mps": 1.2},
-            "max_time_s": t + 6.0,
-            "pushes": [{"time_s": t, "body": "torso", "force_n": [0.0, force_y, 0.0], "duration_s": 0.2}],
-        }
-        s = Simulation(parse_scenario(doc)).run().summary
-        assert s["status"] == "timeout" and not s["fell"], (t, s["message"])
+    walker = {"height_m": 1.5, "mass_kg": 70.0 * (1.5 / 1.75) ** 2, "speed_mps": 1.2}
+    _survives_sideways_pushes_at_13_s(walker, force_y, after_s=6.0)
 
 
 @pytest.mark.parametrize("leg", [0.7, 0.935, 1.12])

@@ -816,3 +816,38 @@ def test_a_turn_on_the_spot_waits_for_the_body_to_slow_down():
     assert set(modes[:n_settle]) == {"settle"} and abs(n_settle * 0.05 - TIP_SETTLE_MAX_S) <= 0.051
     # without the body's speed (the kinematic followers) it turns as soon as the set point is 0
     assert Navigator(res, goal, 0.5, omap, lim).command(0.0, 0.0, 0.0, 0.0, 0.0).mode == "turn_in_place"
+
+
+def test_a_corner_turned_on_the_spot_is_come_to_slowly():
+    """A bend sharper than the navigator's tip_enter (here 120 deg) is turned on the spot. From SHARP_CURVE_SPEED
+    (0.45 m/s) at the corner the walker slowed down only after the turn on the spot began, and overshot the corner
+    by 0.2-0.4 m towards the obstacles beside it (dense random scenarios, docs/planner.md): such a corner is now
+    come to at TIP_CORNER_SPEED. A gentler sharp bend (60 deg) is walked at SHARP_CURVE_SPEED as before."""
+    from walker_addon.core.planner.reactive import SHARP_CURVE_SPEED, TIP_CORNER_SPEED
+
+    lim = WalkerLimits(turn_radius_m=1.5, yaw_rate_walk_max=0.6)
+    omap = ObstacleMap([])
+    for bend_deg, want in ((120.0, TIP_CORNER_SPEED), (60.0, SHARP_CURVE_SPEED)):
+        b = math.radians(bend_deg)  # the route turns by this much at the corner
+        corner, goal = (3.0, 0.0), (3.0 + 3.0 * math.cos(b), 3.0 * math.sin(b))
+        res = plan_route((0.0, 0.0), 0.0, goal, [corner], omap, 0.4)  # a waypoint without an arc: a kink
+        nav = Navigator(res, goal, 0.3, omap, lim, waypoints=[corner])
+        k = res.target_index[0]
+        assert nav.v_curve[k] == pytest.approx(want), bend_deg
+        assert nav.v_curve[: max(0, k - 5)].min() > want  # only at the corner itself
+
+
+def test_a_turn_on_the_spot_says_how_far_it_still_turns():
+    """While turning on the spot the command carries the heading change still wanted (``turn_rad``), so that the
+    gait places no foot past where the turn ends (controller ``Command.end_heading``); other modes carry None."""
+    lim = WalkerLimits()
+    omap = ObstacleMap([])
+    goal = (0.0, 5.0)  # 90 deg to the left
+    res = plan_route((0, 0), 0.0, goal, [], omap, 0.4)
+    nav = Navigator(res, goal, 0.5, omap, lim)
+    c = nav.command(0.0, 0.0, 0.0, 0.0, 0.0, body_speed=0.0)
+    assert c.mode == "turn_in_place" and c.turn_rad == pytest.approx(math.pi / 2, abs=0.15)
+    c = nav.command(0.1, 0.0, 0.0, math.radians(80.0), 0.0, body_speed=0.0)
+    assert c.mode == "turn_in_place" and c.turn_rad == pytest.approx(math.radians(10.0), abs=0.15)
+    ahead = Navigator(plan_route((0, 0), 0.0, (5.0, 0.0), [], omap, 0.4), (5.0, 0.0), 0.5, omap, lim)
+    assert ahead.command(0.0, 0.0, 0.0, 0.0, 0.0).turn_rad is None

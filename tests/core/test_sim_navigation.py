@@ -1,9 +1,11 @@
 """The simulation's use of the planner: unreachable goals are found before walking."""
 
+import math
 import time
 
 import pytest
 
+from walker_addon.core.controller import wrap
 from walker_addon.core.scenario import parse_scenario
 from walker_addon.core.simulation import Simulation, simulate
 
@@ -202,3 +204,105 @@ def test_a_walk_with_no_goal_stops_in_front_of_an_obstacle():
     # and without obstacles the walk is the plain straight walk
     plain = simulate(parse_scenario({**doc, "obstacles": []})).summary
     assert plain["message"] == "walked for 15 s (no goal given)"
+
+
+# dense random scenario 24 (benchmarks.random_scenarios --dense --first 24 --n 1)
+_DENSE_24 = {
+    "walker": {"height_m": 1.501, "mass_kg": 52.0, "sex": "female", "speed_mps": 1.33},
+    "seed": 798506,
+    "start": {"position": [0, 0], "heading_deg": -157.2},
+    "goal": {"position": [6.83, 7.63], "tolerance_m": 0.7},
+    "waypoints": [[1.66, 2.28]],
+    "obstacles": [
+        {"shape": "cylinder", "center": [1.91, 2.42], "radius": 0.26, "height": 0.23},
+        {"shape": "cylinder", "center": [2.18, 2.14], "radius": 0.36, "height": 1.11},
+        {
+            "shape": "polygon",
+            "height": 1.4,
+            "points": [[1.486, 2.676], [1.061, 3.031], [0.743, 2.676], [1.061, 2.378]],
+        },
+        {"shape": "box", "center": [4.57, 4.71], "size": [1.14, 1.05, 1.9], "yaw_deg": -27.1},
+        {"shape": "cylinder", "center": [3.86, 6.24], "radius": 0.29, "height": 0.69},
+    ],
+}
+
+
+def test_comes_slowly_to_a_corner_it_turns_on_the_spot_at():
+    """Dense random scenario 24: the route turns sharply at a waypoint beside obstacles. The woman came to the corner
+    at 0.69 m/s, began to slow down only once the turn on the spot was due, overshot the corner by 0.2-0.3 m and her
+    hand brushed an obstacle at 11.2 s. Such a corner is now come to at planner.reactive.TIP_CORNER_SPEED: she
+    reaches the goal without touching anything."""
+    s = simulate(parse_scenario({"version": 1, "max_time_s": 40.0, **_DENSE_24})).summary
+    assert s["status"] == "reached" and not s["collided"], s["message"]
+
+
+def test_the_navigator_is_told_of_a_sideways_drift():
+    """A turn on the spot waits until the body is slow (planner.reactive.TIP_BODY_SPEED). The speed the simulation
+    reports was the body's along its heading only; a turn so began with the body drifting sideways at 0.34 m/s (dense
+    random scenario 25: the 1.44 m, 101 kg man fell against an obstacle). It is now the larger of that and the
+    sideways drift (the velocity smoothed over about 0.4 s, simulation.DRIFT_K, so that the sway of stepping in place
+    averages out). Here a standing walker is pushed sideways: the speed reported rises above TIP_BODY_SPEED, its
+    component along the heading stays small."""
+    from walker_addon.core.navigation import NavCommand
+    from walker_addon.core.planner.reactive import TIP_BODY_SPEED
+
+    doc = {
+        "version": 1,
+        "max_time_s": 2.5,
+        "pushes": [{"time_s": 1.0, "body": "torso", "force_n": [0.0, 200.0, 0.0], "duration_s": 0.2}],
+    }
+    sim = Simulation(parse_scenario(doc))
+    seen = []
+
+    class Standing:  # stands still, and notes what it is told
+        def command(self, t, x, y, heading, speed_now, body_speed=None):
+            v = sim._com_vel
+            seen.append((t, body_speed, abs(v[0] * math.cos(heading) + v[1] * math.sin(heading))))
+            return NavCommand(0.0, 0.0, "stop", False)
+
+    sim.navigator = Standing()
+    sim.run()
+    before = [b for t, b, _ in seen if t < 1.0]
+    after = [(b, a) for t, b, a in seen if 1.2 <= t <= 1.8]
+    assert max(before) < 0.05
+    assert max(b for b, _ in after) > TIP_BODY_SPEED and max(a for _, a in after) < 0.1
+
+
+@pytest.mark.parametrize("height", [1.75, 2.0])
+def test_sets_off_towards_the_goal_after_a_turn_on_the_spot(height):
+    """From standing, a goal 5 m away 100 deg to the left. The step turns' footsteps are planned ahead at the
+    commanded rate; the last inner step opened to 60 deg past the stance foot however little of the turn was left,
+    so the walker set off 38-41 deg past the goal's bearing (for 1.43-2.0 m characters). The feet now turn no
+    further than the navigator's heading to the turn's end: 7-8 deg."""
+    a = math.radians(100.0)
+    goal = (5.0 * math.cos(a), 5.0 * math.sin(a))
+    doc = {"version": 1, "walker": {"height_m": height}, "max_time_s": 9.0, "goal": {"position": list(goal)}}
+    sim = Simulation(parse_scenario(doc))
+    turned_at, worst = None, 0.0
+    while not sim.step_frame():
+        t, d = sim.step * sim.dt, sim.data
+        if sim._nav_cmd.mode == "turn_in_place":
+            turned_at = t
+        elif turned_at is not None and t - turned_at < 2.5:
+            com = d.subtree_com[sim.torso_id]
+            bearing = math.atan2(goal[1] - com[1], goal[0] - com[0])
+            heading = math.atan2(d.xmat[sim.torso_id][3], d.xmat[sim.torso_id][0])
+            worst = max(worst, math.degrees(wrap(heading - bearing)))
+    assert turned_at is not None and worst < 15.0
+
+
+def test_stands_still_after_stopping_at_the_goal():
+    """The 1.4 m, 45 kg man turns round on the spot and walks to a goal 6 m behind him. His last step left his body
+    drifting sideways at 0.06-0.09 m/s; standing held the pose planned for the reference centre of mass and nothing
+    pulled the measured one back, so the drift went on until he stepped, and fell at 17.3 s (without
+    controller.STAND_FB_*, checked). Standing after a stop now leads the planned centre of mass back against the
+    measured one's offset and velocity: he comes to rest (the walk ends half a second after he is still)."""
+    doc = {
+        "version": 1,
+        "walker": {"height_m": 1.4, "mass_kg": 45.0, "speed_mps": 1.3},
+        "goal": {"position": [-6.0, 0.0], "tolerance_m": 0.5},
+        "max_time_s": 25.0,
+    }
+    s = simulate(parse_scenario(doc)).summary
+    assert s["status"] == "reached" and s["message"].endswith("and stopped"), s["message"]
+    assert s["sim_time_s"] < 16.0

@@ -142,6 +142,11 @@ MAX_REACH = 0.75  # leg lengths: the longest step ahead of the stance ankle
 DECEL = 0.8  # m/s^2: and slows down at most this fast (people stop within two steps)
 STAND_SPEED_MPS = 0.2  # the walker stands (stops stepping) once its centre of mass is this slow
 STAND_SETTLE_RATE = 2.0  # 1/s
+# standing after a stop, the planned centre of mass is put beyond the reference against the measured one's offset
+# from it (gain, 1) and its velocity (s), by at most STAND_FB_MAX_M
+STAND_FB_KP = 1.0
+STAND_FB_KD_S = 0.2
+STAND_FB_MAX_M = 0.05
 RECOVERY_MARGIN_M = 0.02  # a standing capture point this far outside the feet starts a step
 DIP_SCALE = 0.614  # share of the reach-limited pelvis dip taken in double support (brisk walking: FAST_*)
 # ... and below brisk walking (fading out as FAST_* fade in), a deeper dip: the legs more bent as the weight passes
@@ -486,6 +491,7 @@ class Command:
     speed_mps: float = 0.0  # forward speed wanted now
     yaw_rate_rps: float = 0.0  # turning rate wanted now
     stop: bool = False  # come to a standstill with the feet together
+    end_heading: float | None = None  # turning on the spot: the heading (rad) the turn ends at, when known
 
 
 @dataclass
@@ -673,11 +679,14 @@ class WalkController:
             ]
         length = self.last_step_len
         on_spot = self._on_spot()
+        end = self.cmd.end_heading
         for j in range(PREVIEW_STEPS):
             # lengthen gradually from a standstill, as people do over their first two or three steps
             length = min(plan.step_length_m, length + STEP_GROWTH * self.L)
             # turn towards the heading set point (the commanded turning rate, integrated), a little each step
             want = self.heading_des + self.cmd.yaw_rate_rps * plan.step_time_s * (j + 1)
+            if on_spot and end is not None and wrap(want - end) * self.cmd.yaw_rate_rps > 0.0:
+                want = end  # no foot turns past where the turn ends (the navigator says where)
             turn = wrap(want - psi)
             lim = MAX_TURN_PER_STEP
             if on_spot:  # step turns: the inner foot opens wide, the outer foot closes a little
@@ -942,6 +951,15 @@ class WalkController:
         """The measured capture point: centre of mass + velocity / omega (horizontal)."""
         w = self.omega
         return m.com[0] + m.com_vel[0] / w, m.com[1] + m.com_vel[1] / w
+
+    def _stand_correction(self, m: Measured) -> tuple[float, float]:
+        """Where the planned centre of mass goes beyond the reference, standing: against the measured centre of
+        mass's offset from it and its velocity, at most STAND_FB_MAX_M."""
+        out = []
+        for i in (0, 1):
+            c = -STAND_FB_KP * (m.com[i] - self.x_r[i]) - STAND_FB_KD_S * m.com_vel[i]
+            out.append(max(-STAND_FB_MAX_M, min(STAND_FB_MAX_M, c)))
+        return out[0], out[1]
 
     def _capture_point_outside(self, m: Measured) -> bool:
         xi = self._xi_measured(m)
@@ -1319,13 +1337,19 @@ class WalkController:
         R = rot_zy(pelvis_yaw, lean)
         pz = self._pelvis_height(sp, poses)
         off = self.com_offset or (0.0, 0.0)
-        px, py = self.x_r[0] - off[0], self.x_r[1] - off[1]
+        tx, ty = self.x_r
+        if self.tel.phase == "stand" and self.stopped_at is not None:
+            # standing after a stop: the planned centre of mass leads the measured one back to the reference
+            # (STAND_FB_*); without it a drift the last step left went on until the walker stepped, and fell
+            c0, c1 = self._stand_correction(m)
+            tx, ty = tx + c0, ty + c1
+        px, py = tx - off[0], ty - off[1]
         q = self._pose(px, py, pz, R, poses)
         if self._kin is not None:
             for _ in range(2):
                 cx, cy = self._planned_com(px, py, pz, pelvis_yaw, lean, q)
-                px += self.x_r[0] - cx
-                py += self.x_r[1] - cy
+                px += tx - cx
+                py += ty - cy
                 q = self._pose(px, py, pz, R, poses)
         self._last_pelvis = (px, py, pz)
         return q

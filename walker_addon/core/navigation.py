@@ -22,6 +22,7 @@ class NavCommand:
     yaw_rate_rps: float
     mode: str = "walk"
     done: bool = False
+    turn_rad: float | None = None  # turning on the spot: the heading change still wanted (rad, + = left)
 
 
 class StraightNavigator:
@@ -112,7 +113,7 @@ class PlannedNavigator:
         if self.nav is None:
             return NavCommand(0.0, 0.0, "stop", False)
         c = self.nav.command(t, x, y, heading, speed_now, body_speed)
-        return NavCommand(c.speed_mps, c.yaw_rate_rps, c.mode, c.done)
+        return NavCommand(c.speed_mps, c.yaw_rate_rps, c.mode, c.done, c.turn_rad)
 
 
 PLAN_MARGIN_M = 0.2  # clearance kept beyond the walker's half-width (swinging arms, sway, tracking)

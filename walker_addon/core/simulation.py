@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import __version__
 from .anthropometry import body_dimensions
-from .character import BODIES, build_model, servo_gains, standing_qpos
+from .character import BODIES, TIMESTEP, build_model, servo_gains, standing_qpos
 from .controller import Command, Measured, WalkController, wrap
 from .navigation import make_navigator, start_overlap
 from .result import Result, model_to_bytes
@@ -28,6 +28,9 @@ STILL_SPEED_MPS = 0.05  # standing still: the centre of mass slower than this
 STILL_FOR_S = 0.5  # for this long
 CONTROL_DECIMATION = 6  # physics steps per control tick (2 ms steps -> 83 Hz control)
 NAV_DECIMATION = 2  # control ticks per navigator command
+# the body's drift: its horizontal velocity smoothed per control tick with this share (a time constant of 0.4 s), so
+# that a step's sideways sway averages out; a turn on the spot waits for it (planner.reactive.TIP_BODY_SPEED)
+DRIFT_K = CONTROL_DECIMATION * TIMESTEP / 0.4
 SEED_ARM_RAD = math.radians(3.0)  # seeds other than 0: arm joints start up to this far off their pose
 SEED_DRIFT_MPS = 0.03  # and the body with this much horizontal velocity (standard deviation)
 FALL_HEIGHT_FRACTION = 0.55  # torso below this share of its standing height = fallen
@@ -226,6 +229,7 @@ class Simulation:
         self.done = False
         self._last_com = d.subtree_com[self.torso_id].tolist()
         self._com_vel = (0.0, 0.0, 0.0)
+        self._drift = (0.0, 0.0)  # the body's velocity over the last half second or so (DRIFT_K)
         if self.navigator.unreachable:
             self._finish("unreachable", self.navigator.message)
         elif blocked := start_overlap(scenario, self.navigator.omap):  # the planner's map, if it built one
@@ -357,11 +361,17 @@ class Simulation:
         k = min(CONTROL_DECIMATION, self.max_steps - self.step)
         meas = self._measure()
         heading = math.atan2(meas.pelvis_rot[1][0], meas.pelvis_rot[0][0])
+        dx, dy = self._drift
+        vx, vy = meas.com_vel[0], meas.com_vel[1]
+        self._drift = (dx + DRIFT_K * (vx - dx), dy + DRIFT_K * (vy - dy))
         if self._nav_cmd is None or self._ticks % NAV_DECIMATION == 0:
             # the route is re-read at half the control rate (~40 Hz: far quicker than the gait can follow)
+            ch, sh = math.cos(heading), math.sin(heading)
+            dx, dy = self._drift
             nav = self._nav_cmd = self.navigator.command(
                 meas.t, meas.com[0], meas.com[1], heading, self.controller.speed,
-                body_speed=abs(meas.com_vel[0] * math.cos(heading) + meas.com_vel[1] * math.sin(heading)),
+                # along the heading as it is; sideways as it drifts (the sway of stepping in place averages out)
+                body_speed=max(abs(meas.com_vel[0] * ch + meas.com_vel[1] * sh), abs(dy * ch - dx * sh)),
             )  # fmt: skip
             self._cmd = Command(
                 speed_mps=nav.speed_mps,
@@ -369,6 +379,7 @@ class Simulation:
                 # no route or the goal reached, but not while stepping in place before a turn on the spot
                 stop=nav.done
                 or (nav.speed_mps <= 0.0 and abs(nav.yaw_rate_rps) < 1e-3 and nav.mode != "settle"),
+                end_heading=None if nav.turn_rad is None else heading + nav.turn_rad,
             )
         self._ticks += 1
         if self._nav_cmd.done and self.reach_time is None:

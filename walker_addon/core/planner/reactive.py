@@ -31,6 +31,14 @@ from .global_plan import PlanResult, plan_route
 
 CORNER_SLACK_M = 0.05  # how far outside a bend of the route the walker may swing when taking it at speed
 SHARP_CURVE_SPEED = 0.45  # m/s: a bend tighter than the gait's turning radius is walked this fast
+# the walker slows for a curve ahead at this share of its acceleration limit (0.8 until session 23: short characters
+# came to a waypoint's tight arc at 1.0 m/s, still slowing while it began to turn, and fell sideways at the suite's
+# waypoints_0 / waypoints_1, seeds 0-2: the 1.5 m, 60 kg man at waypoints_0 in 3 of 3)
+CURVE_BRAKE = 0.5
+# ... and one so sharp that it is turned on the spot (more than the navigator's tip_enter, not a waypoint's arc) is
+# come to this slowly: from SHARP_CURVE_SPEED the walker overshot the corner by 0.2-0.4 m slowing down after the turn
+# on the spot began
+TIP_CORNER_SPEED = 0.15
 TIGHT_SPEED = 0.6  # m/s: a stretch of the route closer to obstacles than the comfortable clearance
 TIGHT_PAD_M = 0.5  # ... and this much of the route before and after it
 # on a tight arc of the route the lookahead is this many times the arc's radius (< 2; 1.6 until session 17: the 1.5 m
@@ -74,6 +82,8 @@ class NavCommand:
     yaw_rate_rps: float
     mode: str
     done: bool
+    # turning on the spot: how far (rad, + = left) the heading still has to turn, from the heading given
+    turn_rad: float | None = None
 
 
 class Navigator:
@@ -163,7 +173,10 @@ class Navigator:
             kappa = np.zeros(n)
             kappa[1:-1] = turn / np.maximum(ds, 1e-6)
             self.kappa = kappa
-            self.v_curve = self._corner_speeds(turn, ds)
+            on_arc = np.zeros(n, dtype=bool)
+            for i0, i1, _ in plan.arcs:
+                on_arc[i0 : i1 + 1] = True
+            self.v_curve = self._corner_speeds(turn, ds, on_arc)
             self.tight = self._tight_mask(plan)
             self.v_curve[self.tight] = np.minimum(self.v_curve[self.tight], self.tight_speed)
             self.arc_r = np.zeros(n)
@@ -239,7 +252,9 @@ class Navigator:
         f = (s_target - self.s[j - 1]) / max(self.s[j] - self.s[j - 1], 1e-9)
         return a + f * (b - a), False
 
-    def _corner_speeds(self, turn: np.ndarray, ds: np.ndarray) -> np.ndarray:
+    def _corner_speeds(
+        self, turn: np.ndarray, ds: np.ndarray, on_arc: np.ndarray | None = None
+    ) -> np.ndarray:
         """Speed (m/s) at which each route sample's curve can be walked, per bend of the route.
 
         A bend (a run of samples where the route turns) of total angle ``a`` over length ``l`` is walked at
@@ -270,6 +285,14 @@ class Navigator:
                 if r_ok < lim.turn_radius_m
                 else min(lim.v_max, lim.yaw_rate_walk_max * r_ok)
             )
+            if (
+                r_ok < lim.turn_radius_m
+                and a > self.tip_enter
+                and (on_arc is None or not on_arc[i + 1 : j + 2].any())
+            ):
+                vc = (
+                    TIP_CORNER_SPEED  # it is turned on the spot: arrive slowly, not overshoot it slowing down
+                )
             v[i + 1 : j + 2] = vc
             i = j + 1
         return v
@@ -278,12 +301,14 @@ class Navigator:
         """Highest speed from which the walker can still slow for the curves of the next few metres."""
         lim = self.lim
         n = len(self.path)
-        hi = min(n, self.idx + int(3.0 / max(self.spacing, 1e-3)) + 1)
+        brake = CURVE_BRAKE * lim.accel
+        window = max(3.0, lim.v_max**2 / (2.0 * brake) + 0.5)  # the whole way it takes to slow down
+        hi = min(n, self.idx + int(window / max(self.spacing, 1e-3)) + 1)
         if hi <= self.idx + 1:
             return lim.v_max
         vc = self.v_curve[self.idx : hi]
         ahead = self.s[self.idx : hi] - self.s[self.idx]
-        v_ok = np.sqrt(vc**2 + 2.0 * 0.8 * lim.accel * ahead)
+        v_ok = np.sqrt(vc**2 + 2.0 * brake * ahead)
         return float(min(lim.v_max, v_ok.min()))
 
     def _replan(self, t: float, p: np.ndarray, heading: float) -> bool:
@@ -508,7 +533,7 @@ class Navigator:
                     return self._out(0.0, 0.0, "settle", dt, v_now)
             self.tip_turning = True
             w = math.copysign(min(lim.yaw_rate_turn_max, 2.5 * abs(phi_e)), phi_e)
-            return self._out(0.0, w, "turn_in_place", dt, v_now)
+            return self._out(0.0, w, "turn_in_place", dt, v_now, turn=phi_e)
 
         # ---- speed
         v_des = lim.v_max
@@ -535,7 +560,9 @@ class Navigator:
             w = max(-w_lim, min(w_lim, max(v_now, 0.1) * kappa))
         return self._out(v_des, w, mode, dt, v_now)
 
-    def _out(self, v_des: float, w: float, mode: str, dt: float, v_now: float) -> NavCommand:
+    def _out(
+        self, v_des: float, w: float, mode: str, dt: float, v_now: float, turn: float | None = None
+    ) -> NavCommand:
         lim = self.lim
         v_des = min(max(v_des, 0.0), lim.v_max)
         dv = lim.accel * dt
@@ -550,7 +577,7 @@ class Navigator:
             w_max = min(self._w_max, v_now / self._r_turn)
             w = max(-w_max, min(w_max, w))
         self.w_cmd = float(w)
-        return NavCommand(float(v), float(w), mode, mode == "done")
+        return NavCommand(float(v), float(w), mode, mode == "done", None if turn is None else float(turn))
 
 
 def heading_error(a: float, b: float) -> float:

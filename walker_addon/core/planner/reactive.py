@@ -31,10 +31,11 @@ from .global_plan import PlanResult, plan_route
 
 CORNER_SLACK_M = 0.05  # how far outside a bend of the route the walker may swing when taking it at speed
 SHARP_CURVE_SPEED = 0.45  # m/s: a bend tighter than the gait's turning radius is walked this fast
-# the walker slows for a curve ahead at this share of its acceleration limit (0.8 until session 23: short characters
-# came to a waypoint's tight arc at 1.0 m/s, still slowing while it began to turn, and fell sideways at the suite's
-# waypoints_0 / waypoints_1, seeds 0-2: the 1.5 m, 60 kg man at waypoints_0 in 3 of 3)
-CURVE_BRAKE = 0.5
+# the walker slows for a curve ahead at this share of its acceleration limit, over the whole way that takes (0.8 over
+# at most 3 m until session 23: short characters came to a waypoint's tight arc at 1.0 m/s, still slowing as it began
+# to turn, and fell sideways; of 8 characters of 1.45-1.7 m at the suite's waypoints_0 and waypoints_1, seeds 0-2, the
+# 1.5 m, 60 kg man fell at waypoints_0 in 3 of 3, none now; at 0.5 a 1.43 m, 116 kg woman of the turn survey fell)
+CURVE_BRAKE = 0.6
 # ... and one so sharp that it is turned on the spot (more than the navigator's tip_enter, not a waypoint's arc) is
 # come to this slowly: from SHARP_CURVE_SPEED the walker overshot the corner by 0.2-0.4 m slowing down after the turn
 # on the spot began

@@ -286,14 +286,10 @@ class Navigator:
                 if r_ok < lim.turn_radius_m
                 else min(lim.v_max, lim.yaw_rate_walk_max * r_ok)
             )
-            if (
-                r_ok < lim.turn_radius_m
-                and a > self.tip_enter
-                and (on_arc is None or not on_arc[i + 1 : j + 2].any())
-            ):
-                vc = (
-                    TIP_CORNER_SPEED  # it is turned on the spot: arrive slowly, not overshoot it slowing down
-                )
+            # so sharp that it is turned on the spot (a waypoint's arc is walked instead): arrive slowly
+            sharp = r_ok < lim.turn_radius_m and a > self.tip_enter
+            if sharp and (on_arc is None or not on_arc[i + 1 : j + 2].any()):
+                vc = TIP_CORNER_SPEED
             v[i + 1 : j + 2] = vc
             i = j + 1
         return v

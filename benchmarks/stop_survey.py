@@ -1,0 +1,72 @@
+"""Coming to rest: random characters and walk styles, each sent to a goal 3-8 m away, through the full simulation.
+
+    uv run python -m benchmarks.stop_survey [--n 100] [--first 0] [--jobs 2]
+
+Walk i (its own seeded draw) is a character over the whole range (height 1.4-2.1 m, mass 40-120 kg, sex, speed
+0.6-1.6 m/s; for half of them the style settings at any allowed value) sent to a goal 3-8 m away at a bearing of
+up to 170 deg either way (so most turn first), 40 s at most. A walk that reaches its goal ends half a second after
+the walker stands still there (``simulation.STILL_*``), so the time from reaching the goal to the end of the walk is
+how long it takes to come to rest. Printed: how many fell, how many came to rest, and the median and longest time
+from reaching the goal to rest; then every walk that did not come to rest, with its character.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import multiprocessing as mp
+import random
+import statistics
+from typing import Any
+
+from benchmarks.random_scenarios import random_style, random_walker
+
+
+def stop_scenario(i: int) -> dict[str, Any]:
+    """Scenario document number ``i``; always the same for the same ``i``."""
+    r = random.Random(9000 + i)
+    w = random_walker(r)
+    if r.random() < 0.5:
+        w.update(random_style(r))
+    d, a = r.uniform(3, 8), math.radians(r.uniform(-170, 170))
+    return {
+        "version": 1,
+        "seed": r.randrange(1, 10**6),
+        "walker": w,
+        "max_time_s": 40.0,
+        "goal": {"position": [d * math.cos(a), d * math.sin(a)]},
+    }
+
+
+def _run(i: int) -> tuple[int, str, float | None, dict]:
+    from walker_addon.core.scenario import parse_scenario
+    from walker_addon.core.simulation import simulate
+
+    doc = stop_scenario(i)
+    s = simulate(parse_scenario(doc)).summary
+    rested = s["status"] == "reached" and s["message"].endswith("and stopped")
+    rest = s["sim_time_s"] - s["time_to_goal_s"] if rested else None
+    return i, s["status"], rest, doc["walker"]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--n", type=int, default=100)
+    ap.add_argument("--first", type=int, default=0)
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args()
+    with mp.Pool(a.jobs) as pool:
+        rows = pool.map(_run, range(a.first, a.first + a.n), chunksize=1)
+    rests = [r for _, _, r, _ in rows if r is not None]
+    fell = sum(1 for _, status, _, _ in rows if status == "fell")
+    line = f"{len(rows)} walks: fell {fell}, came to rest at the goal {len(rests)}"
+    if rests:
+        line += f"; from reaching the goal to rest: median {statistics.median(rests):.2f} s, longest {max(rests):.2f} s"
+    print(line)
+    for i, status, rest, w in rows:
+        if rest is None:
+            print(f"  {i}: {status}, {w}")
+
+
+if __name__ == "__main__":
+    main()

@@ -233,6 +233,18 @@ def _run(args: tuple[int, float, float, float, bool]) -> tuple[int, dict]:
     return i, check_scenario(dense_scenario(i, seconds) if dense else random_scenario(i, seconds, force, dur))
 
 
+def survey(description: str, run, n: int) -> list:
+    """The surveys' command line (``--n``, default ``n``; ``--first``; ``--jobs``): ``run(i)`` for each draw ``i``,
+    in worker processes, its results in order."""
+    ap = argparse.ArgumentParser(description=description.split("\n\n")[0])
+    ap.add_argument("--n", type=int, default=n, help="how many draws")
+    ap.add_argument("--first", type=int, default=0, help="number of the first")
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args()
+    with mp.Pool(a.jobs) as pool:
+        return pool.map(run, range(a.first, a.first + a.n), chunksize=1)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--n", type=int, default=100, help="how many scenarios")

@@ -12,14 +12,12 @@ from reaching the goal to rest; then every walk that did not come to rest, with 
 
 from __future__ import annotations
 
-import argparse
 import math
-import multiprocessing as mp
 import random
 import statistics
 from typing import Any
 
-from benchmarks.random_scenarios import random_style, random_walker
+from benchmarks.random_scenarios import random_style, random_walker, survey
 
 
 def stop_scenario(i: int) -> dict[str, Any]:
@@ -50,13 +48,7 @@ def _run(i: int) -> tuple[int, str, float | None, dict]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--n", type=int, default=100)
-    ap.add_argument("--first", type=int, default=0)
-    ap.add_argument("--jobs", type=int, default=2)
-    a = ap.parse_args()
-    with mp.Pool(a.jobs) as pool:
-        rows = pool.map(_run, range(a.first, a.first + a.n), chunksize=1)
+    rows = survey(__doc__, _run, 100)
     rests = [r for _, _, r, _ in rows if r is not None]
     fell = sum(1 for _, status, _, _ in rows if status == "fell")
     line = f"{len(rows)} walks: fell {fell}, came to rest at the goal {len(rests)}"

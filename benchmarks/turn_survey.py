@@ -12,13 +12,11 @@ reach, with its character.
 
 from __future__ import annotations
 
-import argparse
 import math
-import multiprocessing as mp
 import random
 from typing import Any
 
-from benchmarks.random_scenarios import random_style, random_walker
+from benchmarks.random_scenarios import random_style, random_walker, survey
 
 
 def turn_scenario(i: int) -> tuple[dict[str, Any], str]:
@@ -50,13 +48,7 @@ def _run(i: int) -> tuple[int, str, str, dict]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--n", type=int, default=240)
-    ap.add_argument("--first", type=int, default=0)
-    ap.add_argument("--jobs", type=int, default=2)
-    a = ap.parse_args()
-    with mp.Pool(a.jobs) as pool:
-        rows = pool.map(_run, range(a.first, a.first + a.n), chunksize=1)
+    rows = survey(__doc__, _run, 240)
     for errand in ("rest", "walk"):
         rr = [r for r in rows if r[1] == errand]
         counts = ", ".join(f"{k} {sum(r[2] == k for r in rr)}" for k in ("reached", "fell", "timeout"))

@@ -272,8 +272,8 @@ def test_the_navigator_is_told_of_a_sideways_drift():
 def test_sets_off_towards_the_goal_after_a_turn_on_the_spot(height):
     """From standing, a goal 5 m away 100 deg to the left. The step turns' footsteps are planned ahead at the
     commanded rate; the last inner step opened to 60 deg past the stance foot however little of the turn was left,
-    so the walker set off 38-41 deg past the goal's bearing (for 1.43-2.0 m characters). The feet now turn no
-    further than the navigator's heading to the turn's end: 7-8 deg."""
+    so the walker set off 38-41 deg past the goal's bearing (for 1.43-2.0 m characters). The feet, and the heading
+    set point, now turn no further than the navigator's heading to the turn's end: 7-7.5 deg."""
     a = math.radians(100.0)
     goal = (5.0 * math.cos(a), 5.0 * math.sin(a))
     doc = {"version": 1, "walker": {"height_m": height}, "max_time_s": 9.0, "goal": {"position": list(goal)}}

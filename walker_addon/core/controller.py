@@ -810,6 +810,9 @@ class WalkController:
                 ref = ys + 0.5 * wrap((self.swing_target or self.feet[other(tel.stance)]).yaw - ys)
                 lead = TURN_LEAD_S * abs(cmd.yaw_rate_rps)
                 self.heading_des = ref + max(-lead, min(lead, wrap(self.heading_des - ref)))
+                end = cmd.end_heading  # ... and never past where the turn ends (the feet lead the pelvis)
+                if end is not None and wrap(self.heading_des - end) * cmd.yaw_rate_rps > 0.0:
+                    self.heading_des = end
         if abs(cmd.yaw_rate_rps) > 0.02 or tel.phase != "walk":
             self.line_anchor = (m.com[0], m.com[1])
         # the learnt speed scale applies to straight walking only (turns are walked as planned), fading in and

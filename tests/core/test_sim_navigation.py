@@ -112,6 +112,7 @@ def test_tall_man_takes_a_sharp_waypoint_corner(height, mass):
         ("waypoints_1", 1.62, 60.0, "female"),
         ("waypoints_1", 1.6, 55.0, "male"),
         ("waypoints_0", 1.5, 50.0, "female"),
+        ("waypoints_0", 1.5, 60.0, "male"),
     ],
 )
 def test_shorter_character_takes_a_sharp_waypoint_corner(name, height, mass, sex):
@@ -119,7 +120,8 @@ def test_shorter_character_takes_a_sharp_waypoint_corner(name, height, mass, sex
     arc they were steered on the arc's short lookahead along the straight before it: a few cm off the route swung
     them at the arc's yaw rate, first away from the turn, and they fell. The target now lies as far into the arc
     while it is still ahead (planner.reactive, Navigator.command); on the arc it lies 1.3 radii ahead (1.6 before, at
-    which the 1.5 m woman fell: planner.reactive.ARC_LOOKAHEAD)."""
+    which the 1.5 m woman fell: planner.reactive.ARC_LOOKAHEAD). The 1.5 m, 60 kg man still came to the arc at
+    1.0 m/s and fell sideways in it (seeds 0-2); curves are now slowed for earlier (planner.reactive.CURVE_BRAKE)."""
     s = _suite_walk(name, 1, height, mass, sex)
     assert s["status"] == "reached" and not s["collided"], s["message"]
 

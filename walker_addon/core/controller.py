@@ -679,14 +679,13 @@ class WalkController:
             ]
         length = self.last_step_len
         on_spot = self._on_spot()
-        end = self.cmd.end_heading
         for j in range(PREVIEW_STEPS):
             # lengthen gradually from a standstill, as people do over their first two or three steps
             length = min(plan.step_length_m, length + STEP_GROWTH * self.L)
             # turn towards the heading set point (the commanded turning rate, integrated), a little each step
             want = self.heading_des + self.cmd.yaw_rate_rps * plan.step_time_s * (j + 1)
-            if on_spot and end is not None and wrap(want - end) * self.cmd.yaw_rate_rps > 0.0:
-                want = end  # no foot turns past where the turn ends (the navigator says where)
+            if on_spot:
+                want = self._not_past_end(want)  # no foot turns past where the turn ends
             turn = wrap(want - psi)
             lim = MAX_TURN_PER_STEP
             if on_spot:  # step turns: the inner foot opens wide, the outer foot closes a little
@@ -709,6 +708,14 @@ class WalkController:
             )
             s = other(s)
         return out
+
+    def _not_past_end(self, heading: float) -> float:
+        """``heading``, or the heading the turn on the spot ends at (``Command.end_heading``, when the navigator
+        gives it) if ``heading`` lies past it in the direction of the turn."""
+        end = self.cmd.end_heading
+        if end is not None and wrap(heading - end) * self.cmd.yaw_rate_rps > 0.0:
+            return end
+        return heading
 
     def _on_spot(self) -> bool:
         """Turning on the spot: no forward speed wanted, a turn commanded."""
@@ -810,9 +817,8 @@ class WalkController:
                 ref = ys + 0.5 * wrap((self.swing_target or self.feet[other(tel.stance)]).yaw - ys)
                 lead = TURN_LEAD_S * abs(cmd.yaw_rate_rps)
                 self.heading_des = ref + max(-lead, min(lead, wrap(self.heading_des - ref)))
-                end = cmd.end_heading  # ... and never past where the turn ends (the feet lead the pelvis)
-                if end is not None and wrap(self.heading_des - end) * cmd.yaw_rate_rps > 0.0:
-                    self.heading_des = end
+                # ... and never past where the turn ends (the feet lead the pelvis)
+                self.heading_des = self._not_past_end(self.heading_des)
         if abs(cmd.yaw_rate_rps) > 0.02 or tel.phase != "walk":
             self.line_anchor = (m.com[0], m.com[1])
         # the learnt speed scale applies to straight walking only (turns are walked as planned), fading in and

@@ -8,21 +8,12 @@ ahead.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from .anthropometry import Body
+from .planner.reactive import NavCommand  # the one command every navigator gives
 from .scenario import Scenario
-
-
-@dataclass
-class NavCommand:
-    speed_mps: float
-    yaw_rate_rps: float
-    mode: str = "walk"
-    done: bool = False
-    turn_rad: float | None = None  # turning on the spot: the heading change still wanted (rad, + = left)
 
 
 class StraightNavigator:
@@ -112,8 +103,7 @@ class PlannedNavigator:
     ) -> NavCommand:
         if self.nav is None:
             return NavCommand(0.0, 0.0, "stop", False)
-        c = self.nav.command(t, x, y, heading, speed_now, body_speed)
-        return NavCommand(c.speed_mps, c.yaw_rate_rps, c.mode, c.done, c.turn_rad)
+        return self.nav.command(t, x, y, heading, speed_now, body_speed)
 
 
 PLAN_MARGIN_M = 0.2  # clearance kept beyond the walker's half-width (swinging arms, sway, tracking)

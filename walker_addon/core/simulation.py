@@ -361,17 +361,17 @@ class Simulation:
         k = min(CONTROL_DECIMATION, self.max_steps - self.step)
         meas = self._measure()
         heading = math.atan2(meas.pelvis_rot[1][0], meas.pelvis_rot[0][0])
-        dx, dy = self._drift
         vx, vy = meas.com_vel[0], meas.com_vel[1]
-        self._drift = (dx + DRIFT_K * (vx - dx), dy + DRIFT_K * (vy - dy))
+        dx, dy = self._drift
+        dx, dy = dx + DRIFT_K * (vx - dx), dy + DRIFT_K * (vy - dy)
+        self._drift = (dx, dy)
         if self._nav_cmd is None or self._ticks % NAV_DECIMATION == 0:
             # the route is re-read at half the control rate (~40 Hz: far quicker than the gait can follow)
             ch, sh = math.cos(heading), math.sin(heading)
-            dx, dy = self._drift
             nav = self._nav_cmd = self.navigator.command(
                 meas.t, meas.com[0], meas.com[1], heading, self.controller.speed,
                 # along the heading as it is; sideways as it drifts (the sway of stepping in place averages out)
-                body_speed=max(abs(meas.com_vel[0] * ch + meas.com_vel[1] * sh), abs(dy * ch - dx * sh)),
+                body_speed=max(abs(vx * ch + vy * sh), abs(dy * ch - dx * sh)),
             )  # fmt: skip
             self._cmd = Command(
                 speed_mps=nav.speed_mps,

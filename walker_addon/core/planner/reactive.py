@@ -48,8 +48,8 @@ TIGHT_PAD_M = 0.5  # ... and this much of the route before and after it
 ARC_LOOKAHEAD = 1.3
 # ... and the target may be this much further aside before turning on the spot
 ARC_TIP_EXTRA = math.radians(30.0)
-# a turn on the spot begins once the body itself (not only the gait's speed set point) is this slow (m/s, along its
-# heading; the sideways sway of stepping in place is about as fast), or after stepping in place for TIP_SETTLE_MAX_S
+# a turn on the spot begins once the body itself (not only the gait's speed set point) is this slow (m/s: the
+# simulation's body_speed, along its heading and its sideways drift), or after stepping in place for TIP_SETTLE_MAX_S
 TIP_BODY_SPEED = 0.15
 TIP_SETTLE_MAX_S = 2.0
 
@@ -81,8 +81,8 @@ class NavCommand:
 
     speed_mps: float
     yaw_rate_rps: float
-    mode: str
-    done: bool
+    mode: str = "walk"
+    done: bool = False
     # turning on the spot: how far (rad, + = left) the heading still has to turn, from the heading given
     turn_rad: float | None = None
 
@@ -403,8 +403,9 @@ class Navigator:
         body_speed: float | None = None,
     ) -> NavCommand:
         """One control step. ``t`` in s, pose in world metres / rad (CCW from +x), ``speed_now`` (the gait's speed
-        set point) in m/s; ``body_speed``, the body's measured speed along its heading (m/s), when known: a turn
-        on the spot waits, stepping in place (mode "settle"), until it is under TIP_BODY_SPEED."""
+        set point) in m/s; ``body_speed``, the body's measured speed (m/s; the simulation's is the larger of its speed
+        along its heading and its sideways drift), when known: a turn on the spot waits, stepping in place (mode
+        "settle"), until it is under TIP_BODY_SPEED."""
         lim = self.lim
         dt = 0.0 if self.t_prev is None else max(0.0, t - self.t_prev)
         if self.t_prev is None:

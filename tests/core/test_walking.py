@@ -8,6 +8,8 @@ settings, and 0.95 for 1.9 m).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -527,6 +529,62 @@ def test_short_walker_steps_out_wide_and_soon_after_a_sideways_push(force_y):
     level, controller.HURRIED_LEVEL_S)."""
     walker = {"height_m": 1.5, "mass_kg": 70.0 * (1.5 / 1.75) ** 2, "speed_mps": 1.2}
     _survives_sideways_pushes_at_13_s(walker, force_y, after_s=6.0)
+
+
+def _standing_pushed(walker: dict, force_y: float, t: float) -> dict:
+    """Walks up to a wall 5 m ahead (no goal: it stops in front of it at about 5.9 s and stands), and is pushed
+    sideways at ``t`` with ``force_y`` N for 0.2 s; the summary 4-5 s later."""
+    doc = {
+        "version": 1,
+        "walker": walker,
+        "obstacles": [{"shape": "box", "center": [5.0, 0.0], "size": [0.3, 4.0, 1.5]}],
+        "max_time_s": 14.0,
+        "pushes": [{"time_s": t, "body": "torso", "force_n": [0.0, force_y, 0.0], "duration_s": 0.2}],
+    }
+    return Simulation(parse_scenario(doc)).run().summary
+
+
+@pytest.mark.parametrize(
+    "walker, force_y, t",
+    [
+        ({"height_m": 1.5, "mass_kg": 50.0, "sex": "female", "speed_mps": 1.0}, -150.0, 9.0),
+        ({"height_m": 1.5, "mass_kg": 50.0, "sex": "female", "speed_mps": 1.0}, -150.0, 9.4),
+        ({"height_m": 1.75, "mass_kg": 70.0, "speed_mps": 1.0}, -200.0, 9.0),
+    ],
+)
+def test_pushed_sideways_while_standing_steps_out_to_that_side(walker, force_y, t):
+    """Standing after a stop, pushed sideways (30-40 N*s): the capture point leaves the feet on the side it is pushed
+    to, and the walker steps. The foot that stood used to be the one nearer the capture point, so the other foot
+    stepped: inwards, since it never crosses the stance foot's line, and the walker fell (dense random scenario 67,
+    a drift after a stop, fell so at 30.5 s). Now the foot on that side steps out (controller.RESUME_SIDE_STEP).
+    With these pushes at 8.6-10 s (every 0.2 s), the 1.5 m, 50 kg woman fell in 8 of 8 before and 2 of 8 now; the
+    1.75 m man 1 of 8 (at 9.0 s) and none now."""
+    s = _standing_pushed(walker, force_y, t)
+    assert s["status"] == "timeout" and not s["fell"], s["message"]
+    assert "stopped in front of an obstacle" in s["message"]
+
+
+def test_a_standing_capture_point_beside_the_feet_is_stepped_to_by_the_foot_on_its_side():
+    """Which foot stands when a standing walker steps (controller.WalkController._resume_stance): beside the feet
+    the other foot than the one on the capture point's side, wherever along the feet it lies; in front of or behind
+    them the foot nearer it."""
+    from walker_addon.core.controller import Foot
+
+    sim = Simulation(parse_scenario({"version": 1, "max_time_s": 0.1}))
+    ctl = sim.controller
+    for yaw in (0.0, 1.0, -2.5):
+        c, s = math.cos(yaw), math.sin(yaw)
+
+        def world(fwd, left, c=c, s=s):
+            return (c * fwd - s * left, s * fwd + c * left)
+
+        # the right foot 0.12 m ahead of the left (a stop's last step), 0.15 m apart
+        ctl.feet = {"l": Foot(*world(-0.06, 0.075), yaw, 0.0), "r": Foot(*world(0.06, -0.075), yaw, 0.0)}
+        assert ctl._resume_stance(world(0.0, -0.1)) == "l"  # beside the right foot: the right steps out
+        assert ctl._resume_stance(world(-0.1, -0.09)) == "l"  # ... even level with the left foot
+        assert ctl._resume_stance(world(0.1, 0.1)) == "r"  # beside the left foot: the left steps out
+        assert ctl._resume_stance(world(0.3, 0.0)) == "r"  # ahead, nearer the right foot: the left steps
+        assert ctl._resume_stance(world(-0.3, 0.0)) == "l"  # behind, nearer the left foot: the right steps
 
 
 @pytest.mark.parametrize("leg", [0.7, 0.935, 1.12])

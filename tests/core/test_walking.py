@@ -99,7 +99,7 @@ def test_small_character_is_not_thrown_up_by_its_landings(seed):
 
 
 @pytest.mark.parametrize(("speed", "mass", "seed"), [(1.2, 45.0, 12), (1.2, 72.0, 8)])
-def test_small_brisk_walker_slows_down_when_it_staggers(speed, mass, seed):
+def test_small_brisk_walker_slows_down_when_it_staggers(speed, mass, seed, monkeypatch):
     """The 1.4 m man near his fastest pace: a landing that throws the body sideways (over 0.11 sqrt(g x leg length),
     about 0.3 m/s) slows the set point for a while (controller.CAUTION_*), as people do when they stagger. Both walks
     stagger and slow down, and neither falls. Since the swing hip's roll feed-forward (controller.SWING_ROLL_FF)
@@ -107,12 +107,22 @@ def test_small_brisk_walker_slows_down_when_it_staggers(speed, mass, seed):
     hurried step carries its sole level (controller.HURRIED_LEVEL_S; the 60 kg man's seed 6, walked here before, no
     longer staggers), and at 1.15 m/s none of seeds 0-31 of the 44.8 kg man does (4, 8, 12, 21 and 27 did). (Before,
     seed 11 at 1.15 m/s fell without the cautions until his sole's sideways margin was narrowed,
-    controller.SOLE_MARGIN_LAT_FR.)"""
-    sim = Simulation(_scenario(speed, 1.4, seed=seed, mass=mass))
-    s = sim.run().summary
-    assert s["status"] == "timeout" and not s["fell"], s["message"]
-    assert sim.controller.cautions >= 1
-    assert s["mean_speed_mps"] >= 0.93 * speed, s["mean_speed_mps"]
+    controller.SOLE_MARGIN_LAT_FR.)
+
+    Since the wide step hurries sooner walking straight below brisk walking (controller.HURRY_WIDE_M_STRAIGHT,
+    session 24), neither walk staggers at all, nor do the 1.4 m men of 45 and 72 kg at 1.2 or 1.3 m/s in seeds 0-31
+    and 0-15: the cautions are walked here with the hurry as it was (monkeypatched), and the walks as they are now
+    must not stagger, fall or slow down either."""
+    from walker_addon.core import controller
+
+    for wide_m in (controller.HURRY_WIDE_M, controller.HURRY_WIDE_M_STRAIGHT):
+        monkeypatch.setattr(controller, "HURRY_WIDE_M_STRAIGHT", wide_m)
+        sim = Simulation(_scenario(speed, 1.4, seed=seed, mass=mass))
+        s = sim.run().summary
+        assert s["status"] == "timeout" and not s["fell"], (wide_m, s["message"])
+        if wide_m == controller.HURRY_WIDE_M:
+            assert sim.controller.cautions >= 1
+        assert s["mean_speed_mps"] >= 0.93 * speed, (wide_m, s["mean_speed_mps"])
 
 
 @pytest.mark.parametrize(
@@ -503,6 +513,16 @@ def test_recovers_from_sideways_pushes_in_every_phase(force_y):
     HURRY_WIDE_RATE_STRAIGHT, LAT_MAX_STRAIGHT; 22 before; of all its 72 pushes of 100-200 N, 66 against 54, and 68
     since a hurried step carries its sole level, HURRIED_LEVEL_S). These are the pushes at 13 s."""
     _survives_sideways_pushes_at_13_s({"speed_mps": 1.3}, force_y, after_s=5.0)
+
+
+@pytest.mark.parametrize("force_y", [100.0, -100.0])
+def test_slow_walk_catches_sideways_pushes_in_every_phase(force_y):
+    """At 0.6 m/s, a 100 N sideways push for 0.2 s at four phases of a step. The slow walk's steps are long in time,
+    and the wide step that catches the body began to hurry only once the capture point ran 0.2 m beyond a step's
+    width: it landed late and short, and the walker fell at +y 13.15 s and -y 13.0 s (and at +y 9.15 and 9.45 s).
+    Walking straight below brisk walking it now hurries from 0.05 m beyond (controller.HURRY_WIDE_M_STRAIGHT): the
+    72 pushes of 100-200 N at 9, 13 and 21 s of ``benchmarks.push_grid --speed 0.6`` are survived 61 times (46)."""
+    _survives_sideways_pushes_at_13_s({"speed_mps": 0.6}, force_y, after_s=6.0)
 
 
 def _survives_sideways_pushes_at_13_s(walker: dict, force_y: float, after_s: float) -> None:

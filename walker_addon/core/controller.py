@@ -123,10 +123,17 @@ CMD_HELD_S = 0.5
 # (`benchmarks.push_grid`): 1.75 m at 1.3 / 1.0 / 0.6 m/s, 1.5 m at 1.2, 1.9 m at 1.3: 54 / 41 / 34 / 24 / 61 of 72
 # survived, now 66 / 56 / 45 / 44 / 71 (of the 100 N pushes 102 -> 116 of 120). In curves the faster wide hurry made
 # the navigation suite's u_trap_1 fall in 7 of 7 seeds; the wider bound alone did not.
+# Walking straight below brisk walking (mixed back to HURRY_WIDE_M by the brisk share), the wide step hurries from
+# HURRY_WIDE_M_STRAIGHT beyond a step's width (session 24): at 0.6 m/s the wide step began to hurry too late, landed
+# short of the capture point, and the walker fell stepping after it. `benchmarks.push_grid` (0.2 s sideways pushes of
+# 100-200 N at four phases, at 9, 13 and 21 s) for the five walkers above: 300 -> 327 of 360 (1.75 m at 0.6 m/s 46 ->
+# 61 of 72); 0.0 / 0.1 gave 328 / 326. Unmixed, brisk walks slowed (the 1.5 m woman at 1.5 m/s with 0.12 m steps,
+# and 1 of 160 seeds of 1.5 m at 1.4 m/s: 0.84 of the command); the navigation suite 378/378 either way.
 HURRY_RATE = 1.0
 HURRY_WIDE_M = 0.2
 HURRY_WIDE_RATE = 0.5
 HURRY_WIDE_RATE_STRAIGHT = 1.0
+HURRY_WIDE_M_STRAIGHT = 0.05
 STRAIGHT_YAW_RPS = 0.02
 HURRY_M = 0.05
 LAT_MAX = 0.6
@@ -1137,10 +1144,12 @@ class WalkController:
         lat = side * (-math.sin(st.yaw) * (xi[0] - st.x) + math.cos(st.yaw) * (xi[1] - st.y))
         out = -0.5 * self.b.foot_width - lat  # beyond the sole's outer edge
         # or falling towards the swing side much further than a step's width: the swing foot is needed there soon
-        wide = lat - 2.0 * self.half_width - HURRY_WIDE_M
+        straight = abs(self.cmd.yaw_rate_rps) < STRAIGHT_YAW_RPS
+        # walking straight below brisk walking, sooner (HURRY_WIDE_M_STRAIGHT)
+        w_m = mix(HURRY_WIDE_M_STRAIGHT, HURRY_WIDE_M, self._fast) if straight else HURRY_WIDE_M
+        wide = lat - 2.0 * self.half_width - w_m
         k_out = min(1.0, max(0.0, out / HURRY_M))
         k_wide = min(1.0, max(0.0, wide / HURRY_M))
-        straight = abs(self.cmd.yaw_rate_rps) < STRAIGHT_YAW_RPS
         return max(HURRY_RATE * k_out, (HURRY_WIDE_RATE_STRAIGHT if straight else HURRY_WIDE_RATE) * k_wide)
 
     def _heel_rise_max(self) -> float:

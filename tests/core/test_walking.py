@@ -576,7 +576,8 @@ def test_pushed_sideways_while_standing_steps_out_to_that_side(walker, force_y, 
     """Standing after a stop, pushed sideways (30-40 N*s): the capture point leaves the feet on the side it is pushed
     to, and the walker steps. The foot that stood used to be the one nearer the capture point, so the other foot
     stepped: inwards, since it never crosses the stance foot's line, and the walker fell (dense random scenario 67,
-    a drift after a stop, fell so at 30.5 s). Now the foot on that side steps out (controller.RESUME_SIDE_STEP).
+    a drift after a stop, fell so at 30.5 s). Now the foot on that side steps out
+    (controller.WalkController._resume_stance).
     With these pushes at 8.6-10 s (every 0.2 s), the 1.5 m, 50 kg woman fell in 8 of 8 before and 2 of 8 now; the
     1.75 m man 1 of 8 (at 9.0 s) and none now."""
     s = _standing_pushed(walker, force_y, t)

@@ -155,9 +155,6 @@ STAND_FB_KP = 1.0
 STAND_FB_KD_S = 0.2
 STAND_FB_MAX_M = 0.05
 RECOVERY_MARGIN_M = 0.02  # a standing capture point this far outside the feet starts a step
-RESUME_SIDE_STEP = (
-    True  # a standing capture point beside the feet: the foot on its side steps (_resume_stance)
-)
 DIP_SCALE = 0.614  # share of the reach-limited pelvis dip taken in double support (brisk walking: FAST_*)
 # ... and below brisk walking (fading out as FAST_* fade in), a deeper dip: the legs more bent as the weight passes
 # from one to the other. Measured against 0.614 there (60 s walks): the 1.4 m character at 1.0-1.25 m/s (seeds 0-23
@@ -1013,15 +1010,14 @@ class WalkController:
         on that side steps out to it (the swing foot never crosses the stance foot's line: the nearer foot standing
         left only a step inwards); else the foot nearer ``xi``, and the other steps (forwards or back)."""
         fl, fr = self.feet["l"], self.feet["r"]
-        if RESUME_SIDE_STEP:
-            yaw = fr.yaw + 0.5 * wrap(fl.yaw - fr.yaw)
-            s, c = math.sin(yaw), math.cos(yaw)
-            lat_l, lat_r, lat_xi = (-s * p[0] + c * p[1] for p in ((fl.x, fl.y), (fr.x, fr.y), xi))
-            if lat_l > lat_r:  # the left foot is on the left, as it should be
-                if lat_xi > lat_l:
-                    return "r"
-                if lat_xi < lat_r:
-                    return "l"
+        yaw = fr.yaw + 0.5 * wrap(fl.yaw - fr.yaw)
+        s, c = math.sin(yaw), math.cos(yaw)
+        lat_l, lat_r, lat_xi = (-s * p[0] + c * p[1] for p in ((fl.x, fl.y), (fr.x, fr.y), xi))
+        if lat_l > lat_r:  # the left foot is on the left, as it should be
+            if lat_xi > lat_l:
+                return "r"
+            if lat_xi < lat_r:
+                return "l"
         dl = math.hypot(xi[0] - fl.x, xi[1] - fl.y)
         dr = math.hypot(xi[0] - fr.x, xi[1] - fr.y)
         return "l" if dl < dr else "r"

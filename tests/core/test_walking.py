@@ -528,12 +528,18 @@ def test_slow_walk_catches_sideways_pushes_in_every_phase(force_y):
 def _survives_sideways_pushes_at_13_s(walker: dict, force_y: float, after_s: float) -> None:
     """0.2 s torso pushes of ``force_y`` N at four phases of a step from 13 s: each walk, ``after_s`` past the push,
     has not fallen."""
+    _survives_pushes_at_13_s(walker, [0.0, force_y, 0.0], after_s)
+
+
+def _survives_pushes_at_13_s(walker: dict, force_n: list[float], after_s: float) -> None:
+    """0.2 s torso pushes of ``force_n`` (x, y, z; N) at four phases of a step from 13 s: each walk, ``after_s``
+    past the push, has not fallen."""
     for t in (13.0, 13.15, 13.3, 13.45):
         doc = {
             "version": 1,
             "walker": walker,
             "max_time_s": t + after_s,
-            "pushes": [{"time_s": t, "body": "torso", "force_n": [0.0, force_y, 0.0], "duration_s": 0.2}],
+            "pushes": [{"time_s": t, "body": "torso", "force_n": force_n, "duration_s": 0.2}],
         }
         s = Simulation(parse_scenario(doc)).run().summary
         assert s["status"] == "timeout" and not s["fell"], (t, s["message"])
@@ -549,6 +555,48 @@ def test_short_walker_steps_out_wide_and_soon_after_a_sideways_push(force_y):
     level, controller.HURRIED_LEVEL_S)."""
     walker = {"height_m": 1.5, "mass_kg": 70.0 * (1.5 / 1.75) ** 2, "speed_mps": 1.2}
     _survives_sideways_pushes_at_13_s(walker, force_y, after_s=6.0)
+
+
+@pytest.mark.parametrize("height, speed", [(1.5, 1.2), (1.75, 1.0)])
+def test_pushed_from_behind_hurries_its_steps(height, speed):
+    """Pushed from behind with 200 N for 0.2 s (40 N*s on 70 kg) at four phases of a step: the capture point runs
+    ahead of the step plan, and the step hurries (controller.HURRY_FWD_*), so that the foot that catches the body
+    lands sooner and within reach. Before, that footstep went out to its reach, the capture point ran on ahead of it
+    and the walker fell a step or two later: the 1.5 m, 51 kg walker at 1.2 m/s in 4 of these 4 walks, the 1.75 m man
+    at 1.0 m/s in 2 (of the 36 pushes of 150-250 N from behind at 9, 13 and 21 s, 6 -> 35 and 24 -> 35 survived)."""
+    walker = {"height_m": height, "mass_kg": 70.0 * (height / 1.75) ** 2, "speed_mps": speed}
+    _survives_pushes_at_13_s(walker, [200.0, 0.0, 0.0], after_s=6.0)
+
+
+def test_steps_hurry_when_the_body_runs_ahead_of_the_plan_but_not_in_a_closing_step():
+    """controller.WalkController._hurry from the forward error the stepping strategy last predicted
+    (``_ahead``): none up to HURRY_FWD_M leg lengths, all of HURRY_FWD_RATE from HURRY_FWD_RAMP beyond, and none in a
+    closing step (its plan has the capture point come to rest between the feet, so the body is always ahead of it)."""
+    import dataclasses
+
+    from walker_addon.core.controller import HURRY_FWD_M, HURRY_FWD_RAMP, HURRY_FWD_RATE, Command
+
+    sim = Simulation(parse_scenario({"version": 1, "walker": {"speed_mps": 1.0}, "max_time_s": 0.1}))
+    ctl = sim.controller
+    m = sim._measure()
+    ctl.cmd = Command(speed_mps=1.0)
+    ctl.stopping = False
+    xi = ctl._xi_measured(m)
+    st = ctl.feet[ctl.tel.stance]
+    # the capture point over the stance sole: no sideways hurry
+    ctl.feet[ctl.tel.stance] = dataclasses.replace(st, x=xi[0], y=xi[1])
+    L = ctl.L
+    for ahead, want in (
+        (0.0, 0.0),
+        (HURRY_FWD_M * L, 0.0),
+        ((HURRY_FWD_M + HURRY_FWD_RAMP) * L, HURRY_FWD_RATE),
+    ):
+        ctl._ahead = ahead
+        assert ctl._hurry(m) == pytest.approx(want, abs=1e-12), ahead
+    ctl._ahead = (HURRY_FWD_M + 0.5 * HURRY_FWD_RAMP) * L
+    assert 0.0 < ctl._hurry(m) < HURRY_FWD_RATE
+    ctl.stopping = True
+    assert ctl._hurry(m) == 0.0
 
 
 def _standing_pushed(walker: dict, force_y: float, t: float) -> dict:

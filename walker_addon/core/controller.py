@@ -134,6 +134,17 @@ HURRY_WIDE_M = 0.2
 HURRY_WIDE_RATE = 0.5
 HURRY_WIDE_RATE_STRAIGHT = 1.0
 HURRY_WIDE_M_STRAIGHT = 0.05
+# Pushed from behind (session 25): the step also hurries, up to 1 + HURRY_FWD_RATE, once the capture point predicted
+# at touch-down runs more than HURRY_FWD_M leg lengths ahead of where the step plan needs it (fully HURRY_FWD_RAMP
+# beyond). The step that catches the body lands sooner, so nearer the stance foot and within reach; without it the
+# next footstep went out to its reach (MAX_REACH), the capture point ran on ahead of it, and the walker fell a step
+# or two later. 0.2 s pushes from behind of 150-250 N at four phases, at 9, 13 and 21 s, for the five walkers of
+# `benchmarks.push_grid`: 116 -> 165 of 180 survived (1.5 m at 1.2 m/s 6 -> 35 of 36); thresholds of 0.0-0.1 gave
+# 162-171. Unhurried walks never come near it: in 36 walks of 1.4-2.05 m at 0.8-1.6 m/s (seeds 0-1, 40 s) the
+# prediction was at most 0.036 leg lengths ahead, and sideways pushes are survived as before (327 of 360).
+HURRY_FWD_M = 0.08
+HURRY_FWD_RAMP = 0.05
+HURRY_FWD_RATE = 1.0
 STRAIGHT_YAW_RPS = 0.02
 HURRY_M = 0.05
 LAT_MAX = 0.6
@@ -623,6 +634,7 @@ class WalkController:
         self._nominal_next = (0.0, 0.0)
         self._plan_shift = (0.0, 0.0)
         self._last_xi_T = None
+        self._ahead = 0.0  # m: the predicted capture point at touch-down ahead of the plan's (_step_zmp)
         self.last_step_len = 0.0
         self._first_len = 0.0
         self.shift_zmp = (mx, my)
@@ -1092,6 +1104,7 @@ class WalkController:
             # split into the walking direction and sideways; correct each partly (the prediction is a model)
             mc0, ms0 = math.cos(st.yaw), math.sin(st.yaw)
             ef, el = mc0 * ex + ms0 * ey, -ms0 * ex + mc0 * ey
+            self._ahead = ef  # how far the body runs ahead of the plan: the step hurries (_hurry)
             fast = self._fast
             ef *= mix(STEP_GAIN_FWD, FAST_GAIN_FWD, fast)
             el *= STEP_GAIN_LAT
@@ -1146,7 +1159,12 @@ class WalkController:
         wide = lat - 2.0 * self.half_width - w_m
         k_out = min(1.0, max(0.0, out / HURRY_M))
         k_wide = min(1.0, max(0.0, wide / HURRY_M))
-        return max(HURRY_RATE * k_out, (HURRY_WIDE_RATE_STRAIGHT if straight else HURRY_WIDE_RATE) * k_wide)
+        # or thrown forwards, the capture point running ahead of the plan (HURRY_FWD_*; last tick's prediction)
+        # (not in a closing step, whose plan has the capture point come to rest between the feet)
+        k_fwd = 0.0 if self.stopping else (self._ahead - HURRY_FWD_M * self.L) / (HURRY_FWD_RAMP * self.L)
+        k_fwd = min(1.0, max(0.0, k_fwd))
+        k_side = (HURRY_WIDE_RATE_STRAIGHT if straight else HURRY_WIDE_RATE) * k_wide
+        return max(HURRY_RATE * k_out, k_side, HURRY_FWD_RATE * k_fwd)
 
     def _heel_rise_max(self) -> float:
         """How far the trailing heel rises before toe-off (rad, at 1.2 m/s and faster)."""
@@ -1266,6 +1284,7 @@ class WalkController:
             self.l_end_norm += ANGMOM_RATE * (seen - self.l_end_norm)
         tel.stance = sw
         tel.step_time = 0.0
+        self._ahead = 0.0
         tel.step_index += 1
         self.steps_taken += 1
         tel.plan = plan

@@ -568,23 +568,41 @@ def test_pushed_from_behind_hurries_its_steps(height, speed):
     _survives_pushes_at_13_s(walker, [200.0, 0.0, 0.0], after_s=6.0)
 
 
-def test_steps_hurry_when_the_body_runs_ahead_of_the_plan_but_not_in_a_closing_step():
-    """controller.WalkController._hurry from the forward error the stepping strategy last predicted
-    (``_ahead``): none up to HURRY_FWD_M leg lengths, all of HURRY_FWD_RATE from HURRY_FWD_RAMP beyond, and none in a
-    closing step (its plan has the capture point come to rest between the feet, so the body is always ahead of it)."""
+def test_slow_walk_pushed_from_the_front_steps_back_soon():
+    """At 0.6 m/s, pushed from the front with 250 N for 0.2 s (50 N*s on 70 kg: the body goes backwards) at four
+    phases of a step: once the capture point is behind the stance heel the step hurries (controller.HURRY_BACK_RATE),
+    the swing foot, behind, lands sooner and the next steps go back. Before, the walker fell in 2 of these 4 walks (of
+    the 36 pushes of 200-300 N from the front at 9, 13 and 21 s, 22 -> 36 survived)."""
+    _survives_pushes_at_13_s({"speed_mps": 0.6}, [-250.0, 0.0, 0.0], after_s=6.0)
+
+
+def test_steps_hurry_when_the_body_runs_ahead_of_the_plan_or_behind_the_heel_walking_on():
+    """controller.WalkController._hurry along the walk. From the forward error the stepping strategy last predicted
+    (``_ahead``): none up to HURRY_FWD_M leg lengths, all of HURRY_FWD_RATE from HURRY_FWD_RAMP beyond. From the
+    capture point behind the stance heel: all of HURRY_BACK_RATE from HURRY_M behind it. Neither while slowing down
+    or stopping (the body runs ahead of the plan by design), nor standing."""
     import dataclasses
 
-    from walker_addon.core.controller import HURRY_FWD_M, HURRY_FWD_RAMP, HURRY_FWD_RATE, Command
+    from walker_addon.core.controller import (
+        HURRY_BACK_RATE,
+        HURRY_FWD_M,
+        HURRY_FWD_RAMP,
+        HURRY_FWD_RATE,
+        HURRY_M,
+        Command,
+    )
 
     sim = Simulation(parse_scenario({"version": 1, "walker": {"speed_mps": 1.0}, "max_time_s": 0.1}))
     ctl = sim.controller
     m = sim._measure()
     ctl.cmd = Command(speed_mps=1.0)
-    ctl.stopping = False
+    ctl.speed = ctl._want_mps = 1.0
     xi = ctl._xi_measured(m)
-    st = ctl.feet[ctl.tel.stance]
+    st = ctl.tel.stance
+    yaw = 0.4
+    c, s = math.cos(yaw), math.sin(yaw)
     # the capture point over the stance sole: no sideways hurry
-    ctl.feet[ctl.tel.stance] = dataclasses.replace(st, x=xi[0], y=xi[1])
+    ctl.feet[st] = dataclasses.replace(ctl.feet[st], x=xi[0], y=xi[1], yaw=yaw)
     L = ctl.L
     for ahead, want in (
         (0.0, 0.0),
@@ -595,7 +613,18 @@ def test_steps_hurry_when_the_body_runs_ahead_of_the_plan_but_not_in_a_closing_s
         assert ctl._hurry(m) == pytest.approx(want, abs=1e-12), ahead
     ctl._ahead = (HURRY_FWD_M + 0.5 * HURRY_FWD_RAMP) * L
     assert 0.0 < ctl._hurry(m) < HURRY_FWD_RATE
-    ctl.stopping = True
+    ctl.speed = 1.1  # slowing down
+    assert ctl._hurry(m) == 0.0
+    ctl.speed = ctl._want_mps = 0.0  # stopped
+    assert ctl._hurry(m) == 0.0
+    # the capture point behind the stance heel
+    ctl.speed = ctl._want_mps = 1.0
+    ctl._ahead = 0.0
+    heel = ctl.b.heel_behind_ankle
+    for behind, want in ((heel, 0.0), (heel + HURRY_M, HURRY_BACK_RATE)):
+        ctl.feet[st] = dataclasses.replace(ctl.feet[st], x=xi[0] + behind * c, y=xi[1] + behind * s)
+        assert ctl._hurry(m) == pytest.approx(want, abs=1e-9), behind
+    ctl._want_mps = 0.5  # slowing down
     assert ctl._hurry(m) == 0.0
 
 

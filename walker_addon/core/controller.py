@@ -134,17 +134,22 @@ HURRY_WIDE_M = 0.2
 HURRY_WIDE_RATE = 0.5
 HURRY_WIDE_RATE_STRAIGHT = 1.0
 HURRY_WIDE_M_STRAIGHT = 0.05
-# Pushed from behind (session 25): the step also hurries, up to 1 + HURRY_FWD_RATE, once the capture point predicted
-# at touch-down runs more than HURRY_FWD_M leg lengths ahead of where the step plan needs it (fully HURRY_FWD_RAMP
-# beyond). The step that catches the body lands sooner, so nearer the stance foot and within reach; without it the
-# next footstep went out to its reach (MAX_REACH), the capture point ran on ahead of it, and the walker fell a step
-# or two later. 0.2 s pushes from behind of 150-250 N at four phases, at 9, 13 and 21 s, for the five walkers of
-# `benchmarks.push_grid`: 116 -> 165 of 180 survived (1.5 m at 1.2 m/s 6 -> 35 of 36); thresholds of 0.0-0.1 gave
-# 162-171. Unhurried walks never come near it: in 36 walks of 1.4-2.05 m at 0.8-1.6 m/s (seeds 0-1, 40 s) the
-# prediction was at most 0.036 leg lengths ahead, and sideways pushes are survived as before (327 of 360).
+# Pushed along the walk (session 25), walking on at the set point: the step also hurries, up to 1 + HURRY_FWD_RATE,
+# once the capture point predicted at touch-down runs more than HURRY_FWD_M leg lengths ahead of where the step plan
+# needs it (fully HURRY_FWD_RAMP beyond). The step that catches the body lands sooner, so nearer the stance foot and
+# within reach; without it the footstep went out to its reach (MAX_REACH), the capture point ran on ahead of it, and
+# the walker fell a step or two later. Pushed from the front, up to 1 + HURRY_BACK_RATE once the capture point is
+# behind the stance heel (fully HURRY_M behind): the swing foot, behind, lands sooner and the next step goes back.
+# Not slowing down or stopping, where the body runs ahead of the plan by design (in the stop survey it hurried the
+# last steps before a stop, and the walker took 12 s to come to rest). 0.2 s pushes at four phases, at 9, 13 and 21 s,
+# for the five walkers of `benchmarks.push_grid`: from behind (150-250 N) 116 -> 165 of 180 survived (1.5 m at
+# 1.2 m/s 6 -> 35 of 36; thresholds of 0.0-0.1 gave 162-171), from the front (200-300 N) 160 -> 177 (1.75 m at 0.6 m/s
+# 22 -> 36). Unhurried walks never come near either: in 36 walks of 1.4-2.05 m at 0.8-1.6 m/s (seeds 0-1, 40 s) the
+# prediction was at most 0.036 leg lengths ahead.
 HURRY_FWD_M = 0.08
 HURRY_FWD_RAMP = 0.05
 HURRY_FWD_RATE = 1.0
+HURRY_BACK_RATE = 1.0
 STRAIGHT_YAW_RPS = 0.02
 HURRY_M = 0.05
 LAT_MAX = 0.6
@@ -1142,15 +1147,18 @@ class WalkController:
         return xi[0] + d * cy, xi[1] + d * sy
 
     def _hurry(self, m: Measured) -> float:
-        """How much to hurry the step (0-1): the measured capture point has left the stance sole on its outer
-        side (pushed towards the stance foot), where the swing foot cannot step (it does not cross the stance
-        foot's line): it lands sooner, beside the stance foot, so that the stance foot can step out."""
+        """How much to hurry the step (0-1: the step's clock runs up to twice as fast) when pushed, walking
+        straight: the measured capture point has left the stance sole on its outer side (pushed towards the stance
+        foot), where the swing foot cannot step (it does not cross the stance foot's line): it lands sooner, beside
+        the stance foot, so that the stance foot can step out; or it runs far beyond a step's width towards the
+        swing side, ahead of the step plan, or behind the stance heel: the foot that catches it lands sooner."""
         if abs(self.cmd.yaw_rate_rps) >= ADAPT_YAW_MAX:
             return 0.0  # turning: the capture point runs wide of the feet by design
         st = self.feet[self.tel.stance]
         xi = self._xi_measured(m)
         side = 1.0 if self.tel.stance == "r" else -1.0  # the swing side, in the stance foot's lateral axis
-        lat = side * (-math.sin(st.yaw) * (xi[0] - st.x) + math.cos(st.yaw) * (xi[1] - st.y))
+        cy, sy = math.cos(st.yaw), math.sin(st.yaw)
+        lat = side * (-sy * (xi[0] - st.x) + cy * (xi[1] - st.y))
         out = -0.5 * self.b.foot_width - lat  # beyond the sole's outer edge
         # or falling towards the swing side much further than a step's width: the swing foot is needed there soon
         straight = abs(self.cmd.yaw_rate_rps) < STRAIGHT_YAW_RPS
@@ -1159,12 +1167,16 @@ class WalkController:
         wide = lat - 2.0 * self.half_width - w_m
         k_out = min(1.0, max(0.0, out / HURRY_M))
         k_wide = min(1.0, max(0.0, wide / HURRY_M))
-        # or thrown forwards, the capture point running ahead of the plan (HURRY_FWD_*; last tick's prediction)
-        # (not in a closing step, whose plan has the capture point come to rest between the feet)
-        k_fwd = 0.0 if self.stopping else (self._ahead - HURRY_FWD_M * self.L) / (HURRY_FWD_RAMP * self.L)
-        k_fwd = min(1.0, max(0.0, k_fwd))
         k_side = (HURRY_WIDE_RATE_STRAIGHT if straight else HURRY_WIDE_RATE) * k_wide
-        return max(HURRY_RATE * k_out, k_side, HURRY_FWD_RATE * k_fwd)
+        # or thrown along the walk, walking on at the set point (not slowing down or stopping: there the body runs
+        # ahead of the plan by design): the capture point ahead of the plan's (HURRY_FWD_*; the stepping strategy's
+        # prediction, from the last tick), or behind the stance heel, where the swing foot steps back (HURRY_BACK_*)
+        k_fwd = k_back = 0.0
+        if 0.0 < self.speed <= self._want_mps:
+            k_fwd = min(1.0, max(0.0, (self._ahead - HURRY_FWD_M * self.L) / (HURRY_FWD_RAMP * self.L)))
+            back = cy * (st.x - xi[0]) + sy * (st.y - xi[1]) - self.b.heel_behind_ankle
+            k_back = min(1.0, max(0.0, back / HURRY_M))
+        return max(HURRY_RATE * k_out, k_side, HURRY_FWD_RATE * k_fwd, HURRY_BACK_RATE * k_back)
 
     def _heel_rise_max(self) -> float:
         """How far the trailing heel rises before toe-off (rad, at 1.2 m/s and faster)."""

@@ -578,15 +578,15 @@ def test_slow_walk_pushed_from_the_front_steps_back_soon():
 
 def test_steps_hurry_when_the_body_runs_ahead_of_the_plan_or_behind_the_heel_walking_on():
     """controller.WalkController._hurry along the walk. From the forward error the stepping strategy last predicted
-    (``_ahead``): none up to HURRY_FWD_M leg lengths, all of HURRY_FWD_RATE from HURRY_FWD_RAMP beyond. From the
+    (``_ahead``): none up to HURRY_FWD_L leg lengths, all of HURRY_FWD_RATE from HURRY_FWD_RAMP_L beyond. From the
     capture point behind the stance heel: all of HURRY_BACK_RATE from HURRY_M behind it. Neither while slowing down
     or stopping (the body runs ahead of the plan by design), nor standing."""
     import dataclasses
 
     from walker_addon.core.controller import (
         HURRY_BACK_RATE,
-        HURRY_FWD_M,
-        HURRY_FWD_RAMP,
+        HURRY_FWD_L,
+        HURRY_FWD_RAMP_L,
         HURRY_FWD_RATE,
         HURRY_M,
         Command,
@@ -606,12 +606,12 @@ def test_steps_hurry_when_the_body_runs_ahead_of_the_plan_or_behind_the_heel_wal
     L = ctl.L
     for ahead, want in (
         (0.0, 0.0),
-        (HURRY_FWD_M * L, 0.0),
-        ((HURRY_FWD_M + HURRY_FWD_RAMP) * L, HURRY_FWD_RATE),
+        (HURRY_FWD_L * L, 0.0),
+        ((HURRY_FWD_L + HURRY_FWD_RAMP_L) * L, HURRY_FWD_RATE),
     ):
         ctl._ahead = ahead
         assert ctl._hurry(m) == pytest.approx(want, abs=1e-12), ahead
-    ctl._ahead = (HURRY_FWD_M + 0.5 * HURRY_FWD_RAMP) * L
+    ctl._ahead = (HURRY_FWD_L + 0.5 * HURRY_FWD_RAMP_L) * L
     assert 0.0 < ctl._hurry(m) < HURRY_FWD_RATE
     ctl.speed = 1.1  # slowing down
     assert ctl._hurry(m) == 0.0

@@ -135,8 +135,8 @@ HURRY_WIDE_RATE = 0.5
 HURRY_WIDE_RATE_STRAIGHT = 1.0
 HURRY_WIDE_M_STRAIGHT = 0.05
 # Pushed along the walk (session 25), walking on at the set point: the step also hurries, up to 1 + HURRY_FWD_RATE,
-# once the capture point predicted at touch-down runs more than HURRY_FWD_M leg lengths ahead of where the step plan
-# needs it (fully HURRY_FWD_RAMP beyond). The step that catches the body lands sooner, so nearer the stance foot and
+# once the capture point predicted at touch-down runs more than HURRY_FWD_L leg lengths ahead of where the step plan
+# needs it (fully HURRY_FWD_RAMP_L beyond). The step that catches the body lands sooner, so nearer the stance foot and
 # within reach; without it the footstep went out to its reach (MAX_REACH), the capture point ran on ahead of it, and
 # the walker fell a step or two later. Pushed from the front, up to 1 + HURRY_BACK_RATE once the capture point is
 # behind the stance heel (fully HURRY_M behind): the swing foot, behind, lands sooner and the next step goes back.
@@ -146,8 +146,8 @@ HURRY_WIDE_M_STRAIGHT = 0.05
 # 1.2 m/s 6 -> 35 of 36; thresholds of 0.0-0.1 gave 162-171), from the front (200-300 N) 160 -> 177 (1.75 m at 0.6 m/s
 # 22 -> 36). Unhurried walks never come near either: in 36 walks of 1.4-2.05 m at 0.8-1.6 m/s (seeds 0-1, 40 s) the
 # prediction was at most 0.036 leg lengths ahead.
-HURRY_FWD_M = 0.08
-HURRY_FWD_RAMP = 0.05
+HURRY_FWD_L = 0.08
+HURRY_FWD_RAMP_L = 0.05
 HURRY_FWD_RATE = 1.0
 HURRY_BACK_RATE = 1.0
 STRAIGHT_YAW_RPS = 0.02
@@ -1170,10 +1170,10 @@ class WalkController:
         k_side = (HURRY_WIDE_RATE_STRAIGHT if straight else HURRY_WIDE_RATE) * k_wide
         # or thrown along the walk, walking on at the set point (not slowing down or stopping: there the body runs
         # ahead of the plan by design): the capture point ahead of the plan's (HURRY_FWD_*; the stepping strategy's
-        # prediction, from the last tick), or behind the stance heel, where the swing foot steps back (HURRY_BACK_*)
+        # prediction, from the last tick), or behind the stance heel, where the swing foot steps back (HURRY_BACK_RATE)
         k_fwd = k_back = 0.0
         if 0.0 < self.speed <= self._want_mps:
-            k_fwd = min(1.0, max(0.0, (self._ahead - HURRY_FWD_M * self.L) / (HURRY_FWD_RAMP * self.L)))
+            k_fwd = min(1.0, max(0.0, (self._ahead - HURRY_FWD_L * self.L) / (HURRY_FWD_RAMP_L * self.L)))
             back = cy * (st.x - xi[0]) + sy * (st.y - xi[1]) - self.b.heel_behind_ankle
             k_back = min(1.0, max(0.0, back / HURRY_M))
         return max(HURRY_RATE * k_out, k_side, HURRY_FWD_RATE * k_fwd, HURRY_BACK_RATE * k_back)

@@ -580,7 +580,8 @@ def test_steps_hurry_when_the_body_runs_ahead_of_the_plan_or_behind_the_heel_wal
     """controller.WalkController._hurry along the walk. From the forward error the stepping strategy last predicted
     (``_ahead``): none up to HURRY_FWD_L leg lengths, all of HURRY_FWD_RATE from HURRY_FWD_RAMP_L beyond. From the
     capture point behind the stance heel: all of HURRY_BACK_RATE from HURRY_M behind it. Neither while slowing down
-    or stopping (the body runs ahead of the plan by design), nor standing."""
+    or stopping (the body runs ahead of the plan by design), nor standing; ahead of the plan only at the set point,
+    not speeding up."""
     import dataclasses
 
     from walker_addon.core.controller import (
@@ -615,6 +616,8 @@ def test_steps_hurry_when_the_body_runs_ahead_of_the_plan_or_behind_the_heel_wal
     assert 0.0 < ctl._hurry(m) < HURRY_FWD_RATE
     ctl.speed = 1.1  # slowing down
     assert ctl._hurry(m) == 0.0
+    ctl.speed = 0.9  # speeding up: not from being ahead of the plan
+    assert ctl._hurry(m) == 0.0
     ctl.speed = ctl._want_mps = 0.0  # stopped
     assert ctl._hurry(m) == 0.0
     # the capture point behind the stance heel
@@ -624,7 +627,9 @@ def test_steps_hurry_when_the_body_runs_ahead_of_the_plan_or_behind_the_heel_wal
     for behind, want in ((heel, 0.0), (heel + HURRY_M, HURRY_BACK_RATE)):
         ctl.feet[st] = dataclasses.replace(ctl.feet[st], x=xi[0] + behind * c, y=xi[1] + behind * s)
         assert ctl._hurry(m) == pytest.approx(want, abs=1e-9), behind
-    ctl._want_mps = 0.5  # slowing down
+    ctl.speed = 0.9  # speeding up: behind the heel all the same
+    assert ctl._hurry(m) == pytest.approx(HURRY_BACK_RATE, abs=1e-9)
+    ctl.speed, ctl._want_mps = 1.0, 0.5  # slowing down
     assert ctl._hurry(m) == 0.0
 
 

@@ -136,16 +136,19 @@ HURRY_WIDE_RATE_STRAIGHT = 1.0
 HURRY_WIDE_M_STRAIGHT = 0.05
 # Pushed along the walk (session 25), walking on at the set point: the step also hurries, up to 1 + HURRY_FWD_RATE,
 # once the capture point predicted at touch-down runs more than HURRY_FWD_L leg lengths ahead of where the step plan
-# needs it (fully HURRY_FWD_RAMP_L beyond). The step that catches the body lands sooner, so nearer the stance foot and
-# within reach; without it the footstep went out to its reach (MAX_REACH), the capture point ran on ahead of it, and
-# the walker fell a step or two later. Pushed from the front, up to 1 + HURRY_BACK_RATE once the capture point is
-# behind the stance heel (fully HURRY_M behind): the swing foot, behind, lands sooner and the next step goes back.
+# needs it (fully HURRY_FWD_RAMP_L beyond). The step that catches the body lands sooner, so nearer the stance foot
+# and within reach; without it the footstep went out to its reach (MAX_REACH), the capture point ran on ahead of it,
+# and the walker fell a step or two later. Pushed from the front, up to 1 + HURRY_BACK_RATE once the capture point
+# is behind the stance heel (fully HURRY_M behind): the swing foot, behind, lands sooner and the next step goes back.
 # Not slowing down or stopping, where the body runs ahead of the plan by design (in the stop survey it hurried the
-# last steps before a stop, and the walker took 12 s to come to rest). 0.2 s pushes at four phases, at 9, 13 and 21 s,
-# for the five walkers of `benchmarks.push_grid`: from behind (150-250 N) 116 -> 165 of 180 survived (1.5 m at
-# 1.2 m/s 6 -> 35 of 36; thresholds of 0.0-0.1 gave 162-171), from the front (200-300 N) 160 -> 177 (1.75 m at 0.6 m/s
-# 22 -> 36). Unhurried walks never come near either: in 36 walks of 1.4-2.05 m at 0.8-1.6 m/s (seeds 0-1, 40 s) the
-# prediction was at most 0.036 leg lengths ahead.
+# last steps before a stop, and the walker took 12 s to come to rest); ahead of the plan only at the set point (a
+# 1.42 m woman speeding up with long strides and a 10 deg lean came 0.09 leg lengths ahead with no push near, and
+# the hurry threw her: `benchmarks.random_scenarios --push-force 150`, scenario 26). 0.2 s pushes at four phases,
+# at 9, 13 and 21 s, for the five walkers of `benchmarks.push_grid`: from behind (150-250 N) 116 -> 165 of 180
+# survived (1.5 m at 1.2 m/s 6 -> 35 of 36; thresholds of 0.0-0.1 gave 162-171), from the front (200-300 N)
+# 160 -> 177 (1.75 m at 0.6 m/s 22 -> 36). In 36 walks nobody pushes (1.4-2.05 m at 0.8-1.6 m/s, seeds 0-1, 40 s)
+# the prediction was at most 0.036 leg lengths ahead; a stalled step of the shortest men at their fastest pace does
+# put the capture point behind the heel (docs/method.md, "Pushed along the walk").
 HURRY_FWD_L = 0.08
 HURRY_FWD_RAMP_L = 0.05
 HURRY_FWD_RATE = 1.0
@@ -1173,7 +1176,10 @@ class WalkController:
         # prediction, from the last tick), or behind the stance heel, where the swing foot steps back (HURRY_BACK_RATE)
         k_fwd = k_back = 0.0
         if 0.0 < self.speed <= self._want_mps:
-            k_fwd = min(1.0, max(0.0, (self._ahead - HURRY_FWD_L * self.L) / (HURRY_FWD_RAMP_L * self.L)))
+            if (
+                self._want_mps - self.speed < 1e-9
+            ):  # ahead: only at the set point (speeding up, it was 0.09 L)
+                k_fwd = min(1.0, max(0.0, (self._ahead - HURRY_FWD_L * self.L) / (HURRY_FWD_RAMP_L * self.L)))
             back = cy * (st.x - xi[0]) + sy * (st.y - xi[1]) - self.b.heel_behind_ankle
             k_back = min(1.0, max(0.0, back / HURRY_M))
         return max(HURRY_RATE * k_out, k_side, HURRY_FWD_RATE * k_fwd, HURRY_BACK_RATE * k_back)

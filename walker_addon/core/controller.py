@@ -1176,9 +1176,8 @@ class WalkController:
         # prediction, from the last tick), or behind the stance heel, where the swing foot steps back (HURRY_BACK_RATE)
         k_fwd = k_back = 0.0
         if 0.0 < self.speed <= self._want_mps:
-            if (
-                self._want_mps - self.speed < 1e-9
-            ):  # ahead: only at the set point (speeding up, it was 0.09 L)
+            # ahead of the plan: only at the set point, not speeding up (it came 0.09 leg lengths ahead so)
+            if self._want_mps - self.speed < 1e-9:
                 k_fwd = min(1.0, max(0.0, (self._ahead - HURRY_FWD_L * self.L) / (HURRY_FWD_RAMP_L * self.L)))
             back = cy * (st.x - xi[0]) + sy * (st.y - xi[1]) - self.b.heel_behind_ankle
             k_back = min(1.0, max(0.0, back / HURRY_M))

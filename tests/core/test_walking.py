@@ -510,7 +510,7 @@ def test_recovers_from_sideways_pushes_in_every_phase(force_y):
     walking. Pushed towards its stance foot it hurries the step so that the stance foot can step out (without
     that it fell at two of eight such pushes). Of the 24 such pushes of ``benchmarks.push_grid`` at 9, 13 and 21 s it
     survives all 24 since the straight walk's wide step hurries more and may go wider (controller.
-    HURRY_WIDE_RATE_STRAIGHT, LAT_MAX_STRAIGHT; 22 before; of all its 72 pushes of 100-200 N, 66 against 54, and 68
+    HURRY_WIDE_RATE, LAT_MAX; 22 before; of all its 72 pushes of 100-200 N, 66 against 54, and 68
     since a hurried step carries its sole level, HURRIED_LEVEL_S). These are the pushes at 13 s."""
     _survives_sideways_pushes_at_13_s({"speed_mps": 1.3}, force_y, after_s=5.0)
 
@@ -548,13 +548,36 @@ def _survives_pushes_at_13_s(walker: dict, force_n: list[float], after_s: float)
 @pytest.mark.parametrize("force_y", [100.0, -100.0])
 def test_short_walker_steps_out_wide_and_soon_after_a_sideways_push(force_y):
     """The 1.5 m, 51 kg walker at 1.2 m/s pushed sideways with 100 N for 0.2 s at four phases of a step: pushed
-    towards its swing side, the wide step that catches the body hurries (controller.HURRY_WIDE_RATE_STRAIGHT) and may
-    go out to 0.65 leg lengths (LAT_MAX_STRAIGHT). Before, that step landed late and short of the capture point, and
+    towards its swing side, the wide step that catches the body hurries (controller.HURRY_WIDE_RATE) and may
+    go out to 0.65 leg lengths (LAT_MAX). Before, that step landed late and short of the capture point, and
     the walker fell stepping after it: 3 of these 8 pushes threw it (+y at 13.0 and 13.15 s, -y at 13.45 s); over the
     72 pushes of 100-200 N at 9, 13 and 21 s it survives 44 against 24 (53 since a hurried step carries its sole
     level, controller.HURRIED_LEVEL_S)."""
     walker = {"height_m": 1.5, "mass_kg": 70.0 * (1.5 / 1.75) ** 2, "speed_mps": 1.2}
     _survives_sideways_pushes_at_13_s(walker, force_y, after_s=6.0)
+
+
+@pytest.mark.parametrize(
+    ("route", "at", "force_y"),
+    [("goal", 13.0, 150.0), ("goal", 13.0, -150.0), ("curve", 12.0, 150.0), ("curve", 12.0, -150.0)],
+)
+def test_pushed_sideways_walking_to_a_goal_or_round_a_curve_steps_out(route, at, force_y):
+    """The default walker (1.75 m at 1.3 m/s) pushed sideways with 150 N for 0.2 s at four phases of a step, in its
+    own frame, walking towards a goal 60 m ahead (the navigator steers back towards its route after the push) or round
+    a circle of 5 m (``benchmarks.push_grid --route goal|curve``). Until session 26 no step hurried, and footsteps went
+    out no further than 0.6 leg lengths, once the yaw rate asked for reached 0.1 rad/s: in a curve, and in every walk
+    to a goal as soon as the navigator steered back after the push. These walks fell 3 times of 8 towards the goal
+    and 4 times of 8 in the curve; of ``push_grid``'s 100-200 N pushes towards a goal (four walkers, 96) 35 were
+    survived, round curves (six, 144) 66; now 83 and 125."""
+    from benchmarks.push_grid import headings, route_doc
+
+    times = [at + 0.15 * i for i in range(4)]
+    for t, yaw in zip(times, headings(1.75, 1.3, route, 5.0, times), strict=True):
+        doc = route_doc(1.75, 1.3, route, 5.0, t + 6.0)
+        f = [-force_y * math.sin(yaw), force_y * math.cos(yaw), 0.0]
+        doc["pushes"] = [{"time_s": t, "body": "torso", "force_n": f, "duration_s": 0.2}]
+        s = Simulation(parse_scenario(doc)).run().summary
+        assert not s["fell"], (t, s["message"])
 
 
 @pytest.mark.parametrize("height, speed", [(1.5, 1.2), (1.75, 1.0)])

@@ -106,33 +106,43 @@ K_SPEED = 0.141  # s: footstep shortening per m/s of missing speed
 ACCEL = 0.290
 ACCEL_HELD = 0.5
 CMD_HELD_S = 0.5
-# Hurried steps (pushed sideways, walking straight): when the measured capture point leaves the stance sole on its
+# Hurried steps (pushed sideways): when the measured capture point leaves the stance sole on its
 # outer side, where the swing foot cannot step (it never crosses the stance foot's line), the step's clock runs up to
 # 1 + HURRY_RATE times faster, so the swing foot lands beside the stance foot and the stance foot can step out; when
 # it runs towards the swing side more than HURRY_WIDE_M beyond a step's width, up to 1 + HURRY_WIDE_RATE (faster, the
-# foot landed short of its wide target); fully HURRY_M beyond those bounds. Not while turning (the capture point
-# runs wide of the feet there by design: in the navigation suite's curves it hurried steps and walks fell).
+# foot landed short of its wide target); fully HURRY_M beyond those bounds. (Until session 26 not while turning;
+# see below.)
 # Footsteps go out sideways up to LAT_MAX leg lengths (0.75 made navigation walks fall). Measured with 0.2 s
 # sideways pushes of 100-200 N at four phases of a step: falls went from 13 to 6 of 24 at 1.3 m/s, 13 to 10 at
 # 1.0 m/s, 17 to 14 at 0.6 m/s; pushes from the front or behind and straight walks as before, the navigation suite
 # 376/378 (was 375).
-# Walking straight (the yaw rate asked for under STRAIGHT_YAW_RPS) the wide step hurries up to 1 +
-# HURRY_WIDE_RATE_STRAIGHT, and (under ADAPT_YAW_MAX) footsteps go out up to LAT_MAX_STRAIGHT leg lengths: a push
+# Walking straight (the yaw rate asked for under STRAIGHT_YAW_RPS) the wide step hurries up to 1 + HURRY_WIDE_RATE
+# (then 0.5 in curves), and (under ADAPT_YAW_MAX) footsteps go out up to LAT_MAX leg lengths (then 0.6 in turns): a push
 # towards the swing side had the wide step land too late and too close, its capture point beyond it, and the
 # walker fell stepping after it (session 21). 0.2 s sideways pushes of 100-200 N at four phases, at 9, 13 and 21 s
 # (`benchmarks.push_grid`): 1.75 m at 1.3 / 1.0 / 0.6 m/s, 1.5 m at 1.2, 1.9 m at 1.3: 54 / 41 / 34 / 24 / 61 of 72
 # survived, now 66 / 56 / 45 / 44 / 71 (of the 100 N pushes 102 -> 116 of 120). In curves the faster wide hurry made
-# the navigation suite's u_trap_1 fall in 7 of 7 seeds; the wider bound alone did not.
+# the navigation suite's u_trap_1 fall in 7 of 7 seeds; the wider bound alone did not (with session 26's threshold
+# in curves, HURRY_WIDE_M_TURN, and the gait as it is now, the suite is walked 378 / 378).
 # Walking straight below brisk walking (mixed back to HURRY_WIDE_M by the brisk share), the wide step hurries from
 # HURRY_WIDE_M_STRAIGHT beyond a step's width (session 24): at 0.6 m/s the wide step began to hurry too late, landed
 # short of the capture point, and the walker fell stepping after it. `benchmarks.push_grid` (0.2 s sideways pushes of
 # 100-200 N at four phases, at 9, 13 and 21 s) for the five walkers above: 300 -> 327 of 360 (1.75 m at 0.6 m/s 46 ->
 # 61 of 72); 0.0 / 0.1 gave 328 / 326. Unmixed, brisk walks slowed (the 1.5 m woman at 1.5 m/s with 0.12 m steps,
 # and 1 of 160 seeds of 1.5 m at 1.4 m/s: 0.84 of the command); the navigation suite 378/378 either way.
+# Turning (session 26): until then no step hurried, and footsteps went out no further than 0.6 leg lengths, once
+# the yaw rate asked for reached ADAPT_YAW_MAX. That is every curve, and every walk to a goal once the navigator
+# steers back towards its route after a push, so pushed walks to a goal fell far more often than the straight walks
+# above (which nothing steers). Now the steps hurry at every yaw rate but on the spot (where a turn places its own
+# steps: a 1.97 m, 51 kg woman turning on the spot at 1.6 rad/s beside a cylinder hurried every step and fell), the
+# wide step as fast as walking straight (HURRY_WIDE_RATE, was 0.5 in turns), from HURRY_WIDE_M_TURN beyond a step's
+# width (unpushed turns come up to 0.12 m beyond it), and out to LAT_MAX (was 0.6 in turns). `benchmarks.push_grid
+# --route goal` (1.75 m at 1.3 m/s at 9 and 13 s, at 1.0 m/s, 1.5 m at 1.2 m/s): 35 -> 83 of 96 pushes of 100-200 N
+# survived; `--route curve` (circles of 4-10 m, six walkers): 66 -> 125 of 144.
 HURRY_RATE = 1.0
 HURRY_WIDE_M = 0.2
-HURRY_WIDE_RATE = 0.5
-HURRY_WIDE_RATE_STRAIGHT = 1.0
+HURRY_WIDE_M_TURN = 0.1
+HURRY_WIDE_RATE = 1.0
 HURRY_WIDE_M_STRAIGHT = 0.05
 # Pushed along the walk (session 25), walking on at the set point: the step also hurries, up to 1 + HURRY_FWD_RATE,
 # once the capture point predicted at touch-down runs more than HURRY_FWD_L leg lengths ahead of where the step plan
@@ -155,8 +165,7 @@ HURRY_FWD_RATE = 1.0
 HURRY_BACK_RATE = 1.0
 STRAIGHT_YAW_RPS = 0.02
 HURRY_M = 0.05
-LAT_MAX = 0.6
-LAT_MAX_STRAIGHT = 0.65
+LAT_MAX = 0.65
 # Within HURRIED_LEVEL_S of a hurried step the swing foot's sole is carried level (no toes-down pitch through the
 # swing): a quick wide step with its toes down scraped the floor with the toe edge and landed short (session 21).
 # Sideways pushes of benchmarks.push_grid as above (360): 282 survived without it, 300 with it (299 with the toes
@@ -1150,13 +1159,14 @@ class WalkController:
         return xi[0] + d * cy, xi[1] + d * sy
 
     def _hurry(self, m: Measured) -> float:
-        """How much to hurry the step (0-1: the step's clock runs up to twice as fast) when pushed, walking
-        straight: the measured capture point has left the stance sole on its outer side (pushed towards the stance
-        foot), where the swing foot cannot step (it does not cross the stance foot's line): it lands sooner, beside
-        the stance foot, so that the stance foot can step out; or it runs far beyond a step's width towards the
-        swing side, ahead of the step plan, or behind the stance heel: the foot that catches it lands sooner."""
-        if abs(self.cmd.yaw_rate_rps) >= ADAPT_YAW_MAX:
-            return 0.0  # turning: the capture point runs wide of the feet by design
+        """How much to hurry the step (0-1: the step's clock runs up to twice as fast) when pushed, walking straight
+        or turning (not on the spot): the measured capture point has left the stance sole on its outer side (pushed
+        towards the stance foot), where the swing foot cannot step (it does not cross the stance foot's line): it
+        lands sooner, beside the stance foot, so that the stance foot can step out; or it runs far beyond a step's
+        width towards the swing side, ahead of the step plan, or behind the stance heel: the foot that catches it
+        lands sooner."""
+        if abs(self.cmd.yaw_rate_rps) >= ADAPT_YAW_MAX and self._on_spot():
+            return 0.0  # a turn on the spot places its own steps
         st = self.feet[self.tel.stance]
         xi = self._xi_measured(m)
         side = 1.0 if self.tel.stance == "r" else -1.0  # the swing side, in the stance foot's lateral axis
@@ -1165,12 +1175,13 @@ class WalkController:
         out = -0.5 * self.b.foot_width - lat  # beyond the sole's outer edge
         # or falling towards the swing side much further than a step's width: the swing foot is needed there soon
         straight = abs(self.cmd.yaw_rate_rps) < STRAIGHT_YAW_RPS
-        # walking straight below brisk walking, sooner (HURRY_WIDE_M_STRAIGHT)
-        w_m = mix(HURRY_WIDE_M_STRAIGHT, HURRY_WIDE_M, self._fast) if straight else HURRY_WIDE_M
+        # walking straight below brisk walking, sooner (HURRY_WIDE_M_STRAIGHT); in curves and steering from
+        # HURRY_WIDE_M_TURN (the capture point runs a little wide of the feet there by design)
+        w_m = mix(HURRY_WIDE_M_STRAIGHT if straight else HURRY_WIDE_M_TURN, HURRY_WIDE_M, self._fast)
         wide = lat - 2.0 * self.half_width - w_m
         k_out = min(1.0, max(0.0, out / HURRY_M))
         k_wide = min(1.0, max(0.0, wide / HURRY_M))
-        k_side = (HURRY_WIDE_RATE_STRAIGHT if straight else HURRY_WIDE_RATE) * k_wide
+        k_side = HURRY_WIDE_RATE * k_wide
         # or thrown along the walk, walking on at the set point (not slowing down or stopping: there the body runs
         # ahead of the plan by design): the capture point ahead of the plan's (HURRY_FWD_*; the stepping strategy's
         # prediction, from the last tick), or behind the stance heel, where the swing foot steps back (HURRY_BACK_RATE)
@@ -1253,8 +1264,7 @@ class WalkController:
         dx, dy = f.x - st.x, f.y - st.y
         fx, fy = c * dx + s * dy, -s * dx + c * dy
         side = 1.0 if stance == "r" else -1.0  # the swing foot is to the left of a right stance foot
-        lat_max = LAT_MAX_STRAIGHT if abs(self.cmd.yaw_rate_rps) < ADAPT_YAW_MAX else LAT_MAX
-        lat = max(0.05, min(lat_max * self.L, side * fy))
+        lat = max(0.05, min(LAT_MAX * self.L, side * fy))
         fx = max(-0.4 * self.L, min(MAX_REACH * self.L, fx))
         # nor do the soles overlap (turned feet: a heel or toes reach across): the step goes out sideways
         # until they are SOLE_GAP apart

@@ -1,7 +1,7 @@
 """Pushes on a walk: which ones it survives, by force, direction and phase of the step.
 
     uv run python -m benchmarks.push_grid [--height 1.75] [--speed 1.3] [--at 9.0] [--along y|x]
-                                          [--forces 100 150 200] [--route none|goal|curve] [--radius 5]
+                                          [--forces 100 150 200] [--route none|goal|curve|spot] [--radius 5]
                                           [--jobs 2]
 
 Each walk gets one 0.2 s push on the torso, of 100, 150 or 200 N (``--forces``), at one of four times 0.15 s apart
@@ -13,8 +13,9 @@ walker forwards, along its walk) or from the front (-x). Prints a grid of surviv
 ``--route`` (the walk): ``none`` (the default), straight ahead with no goal, so nothing steers; ``goal``, straight
 towards a goal 60 m ahead, so the navigator steers back towards its route after the push, as in every walk to a
 goal; ``curve``, 5 m straight and then round a circle of ``--radius`` m to the left (waypoints every 20 deg), so the
-push comes while turning. With a route the push is in the walker's own frame at its time (its heading then, read
-off the same walk unpushed).
+push comes while turning; ``spot``, a goal 4 m behind, turned to on the spot from standing (the default walker turns
+from about 1.0 to 3.9 s; ``--at`` is then 2 s unless given). With a route the push is in the walker's own frame at
+its time (its heading then, read off the same walk unpushed).
 """
 
 from __future__ import annotations
@@ -34,10 +35,13 @@ SPACING_S = 0.15
 
 
 def route_doc(height: float, speed: float, route: str, radius: float, max_time_s: float) -> dict[str, Any]:
-    """The scenario of the walk, unpushed: ``route`` "none", "goal" or "curve" (see the module's docstring)."""
+    """The scenario of the walk, unpushed: ``route`` "none", "goal", "curve" or "spot" (see the module's
+    docstring)."""
     doc: dict[str, Any] = {"version": 1, "walker": walker_doc(height, speed), "max_time_s": max_time_s}
     if route == "goal":
         doc["goal"] = {"position": [60.0, 0.0]}
+    elif route == "spot":
+        doc["goal"] = {"position": [-4.0, 0.3], "tolerance_m": 0.4}
     elif route == "curve":
         pts = [
             [round(5.0 + radius * math.sin(a), 3), round(radius - radius * math.cos(a), 3)]
@@ -77,14 +81,15 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--height", type=float, default=1.75)
     ap.add_argument("--speed", type=float, default=1.3)
-    ap.add_argument("--at", type=float, default=9.0, help="time of the first push (s)")
+    ap.add_argument("--at", type=float, help="time of the first push (s; 9, or 2 with --route spot)")
     ap.add_argument(
         "--along", choices=("y", "x"), default="y", help="y: sideways; x: from behind and the front"
     )
     ap.add_argument("--forces", type=float, nargs="+", default=list(FORCES), metavar="N")
     ap.add_argument(
-        "--route", choices=("none", "goal", "curve"), default="none",
-        help="none: straight, nothing steers; goal: towards a goal 60 m ahead; curve: round a circle",
+        "--route", choices=("none", "goal", "curve", "spot"), default="none",
+        help="none: straight, nothing steers; goal: towards a goal 60 m ahead; curve: round a circle; "
+        "spot: turning on the spot",
     )  # fmt: skip
     ap.add_argument("--radius", type=float, default=5.0, help="the curve's radius (m)")
     ap.add_argument("--jobs", type=int, default=2)
@@ -94,7 +99,10 @@ def main() -> None:
         ap.error("--forces: each force must be above 0 N (the direction is --along's)")
     if not 2.0 <= args.radius <= 50.0:
         ap.error("--radius: the curve's radius must be 2-50 m")
-    times = [args.at + i * SPACING_S for i in range(PHASES)]
+    at = args.at if args.at is not None else (2.0 if args.route == "spot" else 9.0)
+    if at < 0.0:
+        ap.error("--at: the first push's time must be 0 s or later")
+    times = [at + i * SPACING_S for i in range(PHASES)]
     sides = ("+y", "-y") if args.along == "y" else ("+x", "-x")
     forces = tuple(args.forces)
     route, radius = args.route, args.radius
@@ -107,7 +115,12 @@ def main() -> None:
     ]
     with mp.Pool(args.jobs) as pool:
         ok = pool.map(run_push, cases)
-    where = {"none": "", "goal": "; towards a goal", "curve": f"; round a circle of {radius:g} m"}[route]
+    where = {
+        "none": "",
+        "goal": "; towards a goal",
+        "curve": f"; round a circle of {radius:g} m",
+        "spot": "; turning on the spot",
+    }[route]
     heads = ", ".join(f"{math.degrees(y):.0f}" for y in yaws)
     print(
         f"{args.height:.2f} m at {args.speed:.2f} m/s{where}; pushes of 0.2 s at "

@@ -133,12 +133,13 @@ CMD_HELD_S = 0.5
 # Turning (session 26): until then no step hurried, and footsteps went out no further than 0.6 leg lengths, once
 # the yaw rate asked for reached ADAPT_YAW_MAX. That is every curve, and every walk to a goal once the navigator
 # steers back towards its route after a push, so pushed walks to a goal fell far more often than the straight walks
-# above (which nothing steers). Now the steps hurry at every yaw rate but on the spot (where a turn places its own
-# steps: a 1.97 m, 51 kg woman turning on the spot at 1.6 rad/s beside a cylinder hurried every step and fell), the
-# wide step as fast as walking straight (HURRY_WIDE_RATE, was 0.5 in turns), from HURRY_WIDE_M_TURN beyond a step's
-# width (unpushed turns come up to 0.12 m beyond it), and out to LAT_MAX (was 0.6 in turns). `benchmarks.push_grid
-# --route goal` (1.75 m at 1.3 m/s at 9 and 13 s, at 1.0 m/s, 1.5 m at 1.2 m/s): 35 -> 83 of 96 pushes of 100-200 N
-# survived; `--route curve` (circles of 4-10 m, six walkers): 66 -> 125 of 144.
+# above (which nothing steers). Now the steps hurry at every yaw rate, the wide step as fast as walking straight
+# (HURRY_WIDE_RATE, was 0.5 in turns), from HURRY_WIDE_M_TURN beyond a step's width (unpushed curves come up to
+# 0.12 m beyond it), and out to LAT_MAX (was 0.6 in turns). Turning on the spot the wide step hurries from
+# HURRY_WIDE_M: from HURRY_WIDE_M_TURN a 1.97 m, 51 kg woman turning on the spot at 1.6 rad/s beside a cylinder
+# (random_scenarios 165) hurried every step and fell. `benchmarks.push_grid --route goal` (1.75 m at 1.3 m/s at 9
+# and 13 s, at 1.0 m/s, 1.5 m at 1.2 m/s): 35 -> 83 of 96 pushes of 100-200 N survived; `--route curve` (circles of
+# 4-10 m, six walkers): 66 -> 125 of 144; `--route spot` (three walkers, 60-150 N each way): 79 -> 96 of 144.
 HURRY_RATE = 1.0
 HURRY_WIDE_M = 0.2
 HURRY_WIDE_M_TURN = 0.1
@@ -1165,8 +1166,6 @@ class WalkController:
         lands sooner, beside the stance foot, so that the stance foot can step out; or it runs far beyond a step's
         width towards the swing side, ahead of the step plan, or behind the stance heel: the foot that catches it
         lands sooner."""
-        if abs(self.cmd.yaw_rate_rps) >= ADAPT_YAW_MAX and self._on_spot():
-            return 0.0  # a turn on the spot places its own steps
         st = self.feet[self.tel.stance]
         xi = self._xi_measured(m)
         side = 1.0 if self.tel.stance == "r" else -1.0  # the swing side, in the stance foot's lateral axis
@@ -1176,8 +1175,12 @@ class WalkController:
         # or falling towards the swing side much further than a step's width: the swing foot is needed there soon
         straight = abs(self.cmd.yaw_rate_rps) < STRAIGHT_YAW_RPS
         # walking straight below brisk walking, sooner (HURRY_WIDE_M_STRAIGHT); in curves and steering from
-        # HURRY_WIDE_M_TURN (the capture point runs a little wide of the feet there by design)
-        w_m = mix(HURRY_WIDE_M_STRAIGHT if straight else HURRY_WIDE_M_TURN, HURRY_WIDE_M, self._fast)
+        # HURRY_WIDE_M_TURN (the capture point runs a little wide of the feet there by design); turning on the spot,
+        # where the body sways wider, from HURRY_WIDE_M
+        if abs(self.cmd.yaw_rate_rps) >= ADAPT_YAW_MAX and self._on_spot():
+            w_m = HURRY_WIDE_M
+        else:
+            w_m = mix(HURRY_WIDE_M_STRAIGHT if straight else HURRY_WIDE_M_TURN, HURRY_WIDE_M, self._fast)
         wide = lat - 2.0 * self.half_width - w_m
         k_out = min(1.0, max(0.0, out / HURRY_M))
         k_wide = min(1.0, max(0.0, wide / HURRY_M))

@@ -580,6 +580,23 @@ def test_pushed_sideways_walking_to_a_goal_or_round_a_curve_steps_out(route, at,
         assert not s["fell"], (t, s["message"])
 
 
+def test_pushed_sideways_turning_on_the_spot_steps_out():
+    """The 1.5 m, 51 kg walker turning on the spot from standing towards a goal 4 m behind it (``benchmarks.push_grid
+    --route spot``), pushed to its left with 100 N for 0.2 s at four phases of the turn. Turning on the spot the wide
+    step now hurries too, from controller.HURRY_WIDE_M beyond a step's width (session 26). Before, 2 of these 4
+    walks fell; of push_grid's 144 pushes of 60-150 N during the turn (three walkers, either way along and across)
+    79 were survived, now 96."""
+    from benchmarks.push_grid import headings, route_doc
+
+    times = [2.0 + 0.15 * i for i in range(4)]
+    for t, yaw in zip(times, headings(1.5, 1.2, "spot", 5.0, times), strict=True):
+        doc = route_doc(1.5, 1.2, "spot", 5.0, t + 6.0)
+        f = [-100.0 * math.sin(yaw), 100.0 * math.cos(yaw), 0.0]
+        doc["pushes"] = [{"time_s": t, "body": "torso", "force_n": f, "duration_s": 0.2}]
+        s = Simulation(parse_scenario(doc)).run().summary
+        assert not s["fell"], (t, s["message"])
+
+
 @pytest.mark.parametrize("height, speed", [(1.5, 1.2), (1.75, 1.0)])
 def test_pushed_from_behind_hurries_its_steps(height, speed):
     """Pushed from behind with 200 N for 0.2 s (40 N*s on 70 kg) at four phases of a step: the capture point runs

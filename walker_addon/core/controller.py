@@ -117,8 +117,8 @@ CMD_HELD_S = 0.5
 # 1.0 m/s, 17 to 14 at 0.6 m/s; pushes from the front or behind and straight walks as before, the navigation suite
 # 376/378 (was 375).
 # Walking straight (the yaw rate asked for under STRAIGHT_YAW_RPS) the wide step hurries up to 1 + HURRY_WIDE_RATE
-# (then 0.5 in curves), and (under ADAPT_YAW_MAX) footsteps go out up to LAT_MAX leg lengths (then 0.6 in turns): a push
-# towards the swing side had the wide step land too late and too close, its capture point beyond it, and the
+# (then 0.5 in curves), and (under ADAPT_YAW_MAX) footsteps go out up to LAT_MAX leg lengths (then 0.6 in turns): a
+# push towards the swing side had the wide step land too late and too close, its capture point beyond it, and the
 # walker fell stepping after it (session 21). 0.2 s sideways pushes of 100-200 N at four phases, at 9, 13 and 21 s
 # (`benchmarks.push_grid`): 1.75 m at 1.3 / 1.0 / 0.6 m/s, 1.5 m at 1.2, 1.9 m at 1.3: 54 / 41 / 34 / 24 / 61 of 72
 # survived, now 66 / 56 / 45 / 44 / 71 (of the 100 N pushes 102 -> 116 of 120). In curves the faster wide hurry made
@@ -1161,11 +1161,10 @@ class WalkController:
 
     def _hurry(self, m: Measured) -> float:
         """How much to hurry the step (0-1: the step's clock runs up to twice as fast) when pushed, walking straight
-        or turning (not on the spot): the measured capture point has left the stance sole on its outer side (pushed
-        towards the stance foot), where the swing foot cannot step (it does not cross the stance foot's line): it
-        lands sooner, beside the stance foot, so that the stance foot can step out; or it runs far beyond a step's
-        width towards the swing side, ahead of the step plan, or behind the stance heel: the foot that catches it
-        lands sooner."""
+        or turning: the measured capture point has left the stance sole on its outer side (pushed towards the stance
+        foot), where the swing foot cannot step (it does not cross the stance foot's line): it lands sooner, beside
+        the stance foot, so that the stance foot can step out; or it runs far beyond a step's width towards the
+        swing side, ahead of the step plan, or behind the stance heel: the foot that catches it lands sooner."""
         st = self.feet[self.tel.stance]
         xi = self._xi_measured(m)
         side = 1.0 if self.tel.stance == "r" else -1.0  # the swing side, in the stance foot's lateral axis

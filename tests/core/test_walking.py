@@ -580,18 +580,21 @@ def test_pushed_sideways_walking_to_a_goal_or_round_a_curve_steps_out(route, at,
         assert not s["fell"], (t, s["message"])
 
 
-def test_pushed_sideways_turning_on_the_spot_steps_out():
+@pytest.mark.parametrize(("along", "force"), [("y", 100.0), ("x", -100.0)])
+def test_pushed_turning_on_the_spot_steps_out(along, force):
     """The 1.5 m, 51 kg walker turning on the spot from standing towards a goal 4 m behind it (``benchmarks.push_grid
-    --route spot``), pushed to its left with 100 N for 0.2 s at four phases of the turn. Turning on the spot the wide
-    step now hurries too, from controller.HURRY_WIDE_M beyond a step's width (session 26). Before, 2 of these 4
-    walks fell; of push_grid's 144 pushes of 60-150 N during the turn (three walkers, either way along and across)
-    79 were survived, now 96."""
+    --route spot``), pushed with 100 N for 0.2 s at four phases of the turn: to its left, or from the front. Turning
+    on the spot the steps now hurry too (session 26): the wide step from controller.HURRY_WIDE_M beyond a step's
+    width, and the step once the capture point is HURRY_SPOT_BACK_M behind the stance heel or ahead of its toes.
+    Before, 2 of each 4 walks fell (from the front still 2 with the wide step's hurry alone); of push_grid's 144
+    pushes of 60-150 N during the turn (three walkers, either way along and across) 79 were survived, now 113."""
     from benchmarks.push_grid import headings, route_doc
 
     times = [2.0 + 0.15 * i for i in range(4)]
     for t, yaw in zip(times, headings(1.5, 1.2, "spot", 5.0, times), strict=True):
         doc = route_doc(1.5, 1.2, "spot", 5.0, t + 6.0)
-        f = [-100.0 * math.sin(yaw), 100.0 * math.cos(yaw), 0.0]
+        c, s = math.cos(yaw), math.sin(yaw)
+        f = [force * c, force * s, 0.0] if along == "x" else [-force * s, force * c, 0.0]
         doc["pushes"] = [{"time_s": t, "body": "torso", "force_n": f, "duration_s": 0.2}]
         s = Simulation(parse_scenario(doc)).run().summary
         assert not s["fell"], (t, s["message"])

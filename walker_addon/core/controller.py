@@ -160,6 +160,14 @@ HURRY_WIDE_M_STRAIGHT = 0.05
 # 160 -> 177 (1.75 m at 0.6 m/s 22 -> 36). In 36 walks nobody pushes (1.4-2.05 m at 0.8-1.6 m/s, seeds 0-1, 40 s)
 # the prediction was at most 0.036 leg lengths ahead; a stalled step of the shortest men at their fastest pace does
 # put the capture point behind the heel (docs/method.md, "Pushed along the walk").
+# Turning on the spot (session 26; the set point at rest, so neither of the above) the step hurries, at the same
+# rates, once the capture point is more than HURRY_SPOT_BACK_M behind the stance heel (fully HURRY_M beyond; in 80
+# unpushed turns of benchmarks.turn_survey it came within 1.1 cm of the heel) or ahead of the stance toes (it came
+# within 7 cm of them). Pushed during the turn the body drifted off while the step turn opened the feet, and the
+# footsteps that should catch it landed late, at the limits of where a footstep may go. `benchmarks.push_grid --route
+# spot` (three walkers, 60-150 N each way, 144 pushes): 96 -> 113 survived (112 from the heel itself, 108 behind it
+# alone).
+HURRY_SPOT_BACK_M = 0.03
 HURRY_FWD_L = 0.08
 HURRY_FWD_RAMP_L = 0.05
 HURRY_FWD_RATE = 1.0
@@ -1176,7 +1184,8 @@ class WalkController:
         # walking straight below brisk walking, sooner (HURRY_WIDE_M_STRAIGHT); in curves and steering from
         # HURRY_WIDE_M_TURN (the capture point runs a little wide of the feet there by design); turning on the spot,
         # where the body sways wider, from HURRY_WIDE_M
-        if abs(self.cmd.yaw_rate_rps) >= ADAPT_YAW_MAX and self._on_spot():
+        spot = abs(self.cmd.yaw_rate_rps) >= ADAPT_YAW_MAX and self._on_spot()
+        if spot:
             w_m = HURRY_WIDE_M
         else:
             w_m = mix(HURRY_WIDE_M_STRAIGHT if straight else HURRY_WIDE_M_TURN, HURRY_WIDE_M, self._fast)
@@ -1194,6 +1203,13 @@ class WalkController:
                 k_fwd = min(1.0, max(0.0, (self._ahead - HURRY_FWD_L * self.L) / (HURRY_FWD_RAMP_L * self.L)))
             back = cy * (st.x - xi[0]) + sy * (st.y - xi[1]) - self.b.heel_behind_ankle
             k_back = min(1.0, max(0.0, back / HURRY_M))
+        elif spot:
+            # turning on the spot: the capture point more than HURRY_SPOT_BACK_M behind the stance heel, or ahead of
+            # its toes
+            ahead = cy * (xi[0] - st.x) + sy * (xi[1] - st.y)
+            heel = self.b.heel_behind_ankle
+            k_back = min(1.0, max(0.0, (-ahead - heel - HURRY_SPOT_BACK_M) / HURRY_M))
+            k_fwd = min(1.0, max(0.0, (ahead - (self.b.foot_length - heel)) / HURRY_M))
         return max(HURRY_RATE * k_out, k_side, HURRY_FWD_RATE * k_fwd, HURRY_BACK_RATE * k_back)
 
     def _heel_rise_max(self) -> float:

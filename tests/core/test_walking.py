@@ -558,10 +558,10 @@ def test_short_walker_steps_out_wide_and_soon_after_a_sideways_push(force_y):
 
 
 @pytest.mark.parametrize(
-    ("route", "at", "force_y"),
-    [("goal", 13.0, 150.0), ("goal", 13.0, -150.0), ("curve", 12.0, 150.0), ("curve", 12.0, -150.0)],
+    ("route", "at", "side"),
+    [("goal", 13.0, "+y"), ("goal", 13.0, "-y"), ("curve", 12.0, "+y"), ("curve", 12.0, "-y")],
 )
-def test_pushed_sideways_walking_to_a_goal_or_round_a_curve_steps_out(route, at, force_y):
+def test_pushed_sideways_walking_to_a_goal_or_round_a_curve_steps_out(route, at, side):
     """The default walker (1.75 m at 1.3 m/s) pushed sideways with 150 N for 0.2 s at four phases of a step, in its
     own frame, walking towards a goal 60 m ahead (the navigator steers back towards its route after the push) or round
     a circle of 5 m (``benchmarks.push_grid --route goal|curve``). Until session 26 no step hurried, and footsteps went
@@ -569,35 +569,30 @@ def test_pushed_sideways_walking_to_a_goal_or_round_a_curve_steps_out(route, at,
     to a goal as soon as the navigator steered back after the push. These walks fell 3 times of 8 towards the goal
     and 4 times of 8 in the curve; of ``push_grid``'s 100-200 N pushes towards a goal (four walkers, 96) 35 were
     survived, round curves (six, 144) 66; now 83 and 125."""
-    from benchmarks.push_grid import headings, route_doc
-
-    times = [at + 0.15 * i for i in range(4)]
-    for t, yaw in zip(times, headings(1.75, 1.3, route, 5.0, times), strict=True):
-        doc = route_doc(1.75, 1.3, route, 5.0, t + 6.0)
-        f = [-force_y * math.sin(yaw), force_y * math.cos(yaw), 0.0]
-        doc["pushes"] = [{"time_s": t, "body": "torso", "force_n": f, "duration_s": 0.2}]
-        s = Simulation(parse_scenario(doc)).run().summary
-        assert not s["fell"], (t, s["message"])
+    _survives_pushes_on_route(1.75, 1.3, route, at, side, 150.0)
 
 
-@pytest.mark.parametrize(("along", "force"), [("y", 100.0), ("x", -100.0)])
-def test_pushed_turning_on_the_spot_steps_out(along, force):
+@pytest.mark.parametrize("side", ["+y", "-x"])
+def test_pushed_turning_on_the_spot_steps_out(side):
     """The 1.5 m, 51 kg walker turning on the spot from standing towards a goal 4 m behind it (``benchmarks.push_grid
     --route spot``), pushed with 100 N for 0.2 s at four phases of the turn: to its left, or from the front. Turning
     on the spot the steps now hurry too (session 26): the wide step from controller.HURRY_WIDE_M beyond a step's
     width, and the step once the capture point is HURRY_SPOT_BACK_M behind the stance heel or ahead of its toes.
     Before, 2 of each 4 walks fell (from the front still 2 with the wide step's hurry alone); of push_grid's 144
     pushes of 60-150 N during the turn (three walkers, either way along and across) 79 were survived, now 113."""
-    from benchmarks.push_grid import headings, route_doc
+    _survives_pushes_on_route(1.5, 1.2, "spot", 2.0, side, 100.0)
 
-    times = [2.0 + 0.15 * i for i in range(4)]
-    for t, yaw in zip(times, headings(1.5, 1.2, "spot", 5.0, times), strict=True):
-        doc = route_doc(1.5, 1.2, "spot", 5.0, t + 6.0)
-        c, s = math.cos(yaw), math.sin(yaw)
-        f = [force * c, force * s, 0.0] if along == "x" else [-force * s, force * c, 0.0]
-        doc["pushes"] = [{"time_s": t, "body": "torso", "force_n": f, "duration_s": 0.2}]
-        s = Simulation(parse_scenario(doc)).run().summary
-        assert not s["fell"], (t, s["message"])
+
+def _survives_pushes_on_route(
+    height: float, speed: float, route: str, at: float, side: str, force: float
+) -> None:
+    """``benchmarks.push_grid``'s pushes on a route (of 5 m radius if a curve): 0.2 s of ``force`` N at four phases
+    from ``at`` s, in the walker's frame (``side`` "+y": to its left, "-x": from the front, ...): none falls."""
+    from benchmarks.push_grid import headings, run_push
+
+    times = [at + 0.15 * i for i in range(4)]
+    for t, yaw in zip(times, headings(height, speed, route, 5.0, times), strict=True):
+        assert run_push((height, speed, t, side, force, route, 5.0, yaw)), f"fell after the push at {t:.2f} s"
 
 
 @pytest.mark.parametrize("height, speed", [(1.5, 1.2), (1.75, 1.0)])

@@ -583,9 +583,11 @@ def test_steering_heading_filters_the_trunk_sway_and_the_gait_delay():
     w_blend, y_blend = _swaying_delayed_walk(1.5, 0.45)
     assert w_blend < 0.6 * w_raw and y_blend < 0.15
     # a heading change the navigator did not command (a push turning the walker by 25 deg at 4 s) is still
-    # seen through the measurement and corrected: back on the route by the second half
+    # seen through the measurement and corrected: near the route again by the second half (within 0.14 m since the
+    # open walk is steered on the longer lookahead, reactive.LOOKAHEAD_*, session 26: a gentler return; 0.03 m on
+    # the short one, whose yaw commands in the delayed walk above swung up to 0.25 rad/s against 0.02 now)
     _, y_kick = _swaying_delayed_walk(1.5, 0.3, kick_deg=25.0, t_max=20.0)
-    assert y_kick < 0.1
+    assert y_kick < 0.2
 
 
 def test_slight_bends_are_walked_at_speed_sharp_ones_slowly():

@@ -433,6 +433,26 @@ def test_step_turn_180_in_4_steps(height, direction):
     assert np.hypot(*(res.com[-1, :2] - res.com[0, :2])) < 0.5
 
 
+@pytest.mark.parametrize(("height", "speed"), [(1.75, 1.3), (1.5, 1.4)])
+def test_straight_walk_to_a_goal_walks_as_well_as_with_no_goal(height, speed):
+    """40 s towards a goal 80 m straight ahead: as fast, and with as human an ankle curve, as the same walk with no
+    goal (which nothing steers). Until session 26 the navigator's short lookahead and the body's sway fed each other
+    and the walker wove from side to side, a quarter of the time faster than the gait counts as straight, so its
+    push-off and angular-momentum correction never came in: 1.75 m at 1.3 m/s made 1.06 m/s against 1.27 (ankle
+    r 0.48 against 0.82), and 1.5 m at 1.4 m/s fell (planner.reactive.LOOKAHEAD_S)."""
+    out = {}
+    for goal in (False, True):
+        doc = {"version": 1, "walker": {"height_m": height, "mass_kg": 70.0 * (height / 1.75) ** 2,
+                                         "speed_mps": speed}, "max_time_s": 40.0, "seed": 0}  # fmt: skip
+        if goal:
+            doc["goal"] = {"position": [80.0, 0.0]}
+        s = Simulation(parse_scenario(doc)).run().summary
+        assert s["status"] == "timeout" and not s["fell"], (goal, s["message"])
+        out[goal] = (s["mean_speed_mps"], s["gait"]["ankle_r"])
+    assert out[True][0] >= 0.97 * out[False][0], out
+    assert out[True][1] >= out[False][1] - 0.05, out
+
+
 def test_walks_a_curve():
     sim, res = _commanded(0.8, 0.4, stop_at=20.0, seconds=12.0)
     assert res.summary["status"] != "fell", res.summary["message"]

@@ -46,6 +46,19 @@ TIGHT_PAD_M = 0.5  # ... and this much of the route before and after it
 # woman fell at waypoints_0's corners in both seeds 0-1, and the suite's walks by the default walker and eight other
 # characters were otherwise the same)
 ARC_LOOKAHEAD = 1.3
+# Elsewhere the route is followed on a lookahead of 0.6 + 0.5 x the speed (m); walking in the open (no obstacle
+# sensed within LOOKAHEAD_CLEAR_M, not on a tight arc, not avoiding or turning) it is steered on LOOKAHEAD_M +
+# LOOKAHEAD_S x the speed. Until session 26 the short lookahead was used everywhere: 1.25 m at 1.3 m/s, so short
+# that on a straight route to a goal the steering and the body's sway from step to step fed each other, and the
+# walker wove from side to side (0.07 m, yaw rates up to 0.17-0.27 rad/s, a quarter of the time over the gait's
+# ADAPT_YAW_MAX). The gait then counted every such moment as turning, so its
+# push-off and angular-momentum correction never came in: towards a goal 80 m ahead the 1.75 m man walked 1.06-1.11
+# m/s of his 1.3 (1.27 with no goal), his ankle curve at r 0.48-0.60 (0.82), and a 1.5 m man asked for 1.4 m/s fell.
+# With 2.55 m at 1.3 m/s the yaw rates stay under 0.07 rad/s and those walks are as fast as with no goal.
+# With the long lookahead everywhere a walker avoiding an unplanned cylinder cut 6 mm into its half-width.
+LOOKAHEAD_M = 0.6
+LOOKAHEAD_S = 1.5
+LOOKAHEAD_CLEAR_M = 1.5
 # ... and the target may be this much further aside before turning on the spot
 ARC_TIP_EXTRA = math.radians(30.0)
 # a turn on the spot begins once the body itself (not only the gait's speed set point) is this slow (m/s: the
@@ -554,6 +567,11 @@ class Navigator:
         elif mode == "turn":
             w = math.copysign(w_lim, phi)
         else:
+            if mode == "walk" and cur_clear >= LOOKAHEAD_CLEAR_M:
+                # in the open, steered on the longer lookahead (LOOKAHEAD_*)
+                far, _ = self._lookahead_point(LOOKAHEAD_M + LOOKAHEAD_S * v_now)
+                rel = world_to_walker(far, p, heading_rad)
+                phi, dist_t = math.atan2(rel[1], rel[0]), math.hypot(rel[0], rel[1])
             kappa = 2.0 * math.sin(phi) / max(dist_t, 0.3)
             w = max(-w_lim, min(w_lim, max(v_now, 0.1) * kappa))
         return self._out(v_des, w, mode, dt, v_now)

@@ -1,7 +1,7 @@
 """Straight walks over speeds and body sizes: speed tracking, heading, gait figures and joint-curve shapes.
 
     uv run python -m benchmarks.walk_matrix [--seconds 60] [--seeds 0 3] [--jobs 2]
-        [--speeds 0.6 1.0 1.4] [--heights 1.5 1.75 1.9] [--step-length-scale 1.0]
+        [--speeds 0.6 1.0 1.4] [--heights 1.5 1.75 1.9] [--step-length-scale 1.0] [--goal]
 
 For each of 0.6 / 1.0 / 1.4 m/s x 1.5 / 1.75 / 1.9 m (mass 70 kg x (height / 1.75 m)^2) and each seed it
 walks straight ahead and prints: outcome, mean speed after 3 s over the commanded speed, heading deviation of
@@ -9,7 +9,8 @@ the walked line, stance and double-support %, flight % (no foot down), cadence, 
 of the knee, hip and ankle curves with the normative ones (Schwartz 2008). The last line gives the falls, the
 worst speed ratio and the medians. ``--step-length-scale`` walks every case with that stride style (docs/method.md,
 "Long strides", is ``--seconds 40 --seeds 0 1 2 --speeds 0.6 0.8 1.0 1.2 1.4 --heights 1.4 1.5 1.75 1.9 2.1`` at
-1.1, 1.2 and 1.3).
+1.1, 1.2 and 1.3). ``--goal`` walks every case towards a goal 100 m straight ahead instead, so that the navigator
+steers it as it steers every walk to a goal (with no goal nothing steers).
 """
 
 from __future__ import annotations
@@ -53,12 +54,18 @@ def check_walker(ap: argparse.ArgumentParser, height: float, speed: float, strid
 
 
 def run_case(case: tuple[float, ...]) -> dict:
-    """One walk: (speed, height, seconds, seed[, stride])."""
+    """One walk: (speed, height, seconds, seed[, stride[, goal]]); ``goal`` true: towards a goal 100 m ahead."""
     speed, height, seconds, seed, *more = case
     stride = more[0] if more else 1.0
-    scenario = parse_scenario(
-        {"version": 1, "seed": int(seed), "walker": walker_doc(height, speed, stride), "max_time_s": seconds}
-    )
+    doc = {
+        "version": 1,
+        "seed": int(seed),
+        "walker": walker_doc(height, speed, stride),
+        "max_time_s": seconds,
+    }
+    if len(more) > 1 and more[1]:
+        doc["goal"] = {"position": [100.0, 0.0]}
+    scenario = parse_scenario(doc)
     s = Simulation(scenario).run().summary
     g = s["gait"]
     return {
@@ -80,12 +87,15 @@ def main() -> None:
     ap.add_argument("--speeds", type=float, nargs="+", default=list(SPEEDS))
     ap.add_argument("--heights", type=float, nargs="+", default=list(HEIGHTS))
     ap.add_argument("--step-length-scale", type=float, default=1.0, help="the style's stride (0.7-1.3)")
+    ap.add_argument("--goal", action="store_true", help="towards a goal 100 m ahead (the navigator steers)")
     args = ap.parse_args()
     for v in args.speeds:
         for h in args.heights:
             check_walker(ap, h, v, args.step_length_scale)
     k = args.step_length_scale
-    cases = [(v, h, args.seconds, sd, k) for sd in args.seeds for v in args.speeds for h in args.heights]
+    cases = [
+        (v, h, args.seconds, sd, k, args.goal) for sd in args.seeds for v in args.speeds for h in args.heights
+    ]
     with mp.Pool(args.jobs) as pool:
         rows = pool.map(run_case, cases)
     print("speed height seed status   v/v_cmd head_deg stance ds flight cadence step  knee_r hip_r ankle_r")

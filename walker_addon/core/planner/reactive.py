@@ -59,6 +59,10 @@ ARC_LOOKAHEAD = 1.3
 LOOKAHEAD_M = 0.6
 LOOKAHEAD_S = 1.5
 LOOKAHEAD_CLEAR_M = 1.5
+# ... and only while the route runs on straight to the far point: within LOOKAHEAD_BEND_RAD of its direction where the
+# walker is (a curve of about 13 m radius or wider). Past a waypoint where the route turns back, the far point cut
+# the corner: a 1.62 m, 109 kg man of benchmarks.turn_survey (76) missed the waypoint and turned about for 25 s.
+LOOKAHEAD_BEND_RAD = 0.1
 # ... and the target may be this much further aside before turning on the spot
 ARC_TIP_EXTRA = math.radians(30.0)
 # a turn on the spot begins once the body itself (not only the gait's speed set point) is this slow (m/s: the
@@ -568,10 +572,14 @@ class Navigator:
             w = math.copysign(w_lim, phi)
         else:
             if mode == "walk" and cur_clear >= LOOKAHEAD_CLEAR_M:
-                # in the open, steered on the longer lookahead (LOOKAHEAD_*)
+                # in the open and where the route runs straight on, steered on the longer lookahead (LOOKAHEAD_*)
                 far, _ = self._lookahead_point(LOOKAHEAD_M + LOOKAHEAD_S * v_now)
-                rel = world_to_walker(far, p, heading_rad)
-                phi, dist_t = math.atan2(rel[1], rel[0]), math.hypot(rel[0], rel[1])
+                i = min(self.idx, len(self.path) - 2)
+                tx, ty = self.path[i + 1] - self.path[i]
+                cx, cy = far - self.path[i]
+                if abs(math.atan2(tx * cy - ty * cx, tx * cx + ty * cy)) < LOOKAHEAD_BEND_RAD:
+                    rel = world_to_walker(far, p, heading_rad)
+                    phi, dist_t = math.atan2(rel[1], rel[0]), math.hypot(rel[0], rel[1])
             kappa = 2.0 * math.sin(phi) / max(dist_t, 0.3)
             w = max(-w_lim, min(w_lim, max(v_now, 0.1) * kappa))
         return self._out(v_des, w, mode, dt, v_now)

@@ -588,7 +588,8 @@ def test_pushed_sideways_walking_to_a_goal_or_round_a_curve_steps_out(route, at,
     out no further than 0.6 leg lengths, once the yaw rate asked for reached 0.1 rad/s: in a curve, and in every walk
     to a goal as soon as the navigator steered back after the push. These walks fell 3 times of 8 towards the goal
     and 4 times of 8 in the curve; of ``push_grid``'s 100-200 N pushes towards a goal (four walkers, 96) 35 were
-    survived, round curves (six, 144) 66; now 83 and 125."""
+    survived, round curves (six, 144) 66; now 83 and 125 (89 and 129 with the navigator's longer lookahead in the
+    open, planner.reactive.LOOKAHEAD_*)."""
     _survives_pushes_on_route(1.75, 1.3, route, at, side, 150.0)
 
 

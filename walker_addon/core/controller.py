@@ -139,7 +139,8 @@ CMD_HELD_S = 0.5
 # HURRY_WIDE_M: from HURRY_WIDE_M_TURN a 1.97 m, 51 kg woman turning on the spot at 1.6 rad/s beside a cylinder
 # (random_scenarios 165) hurried every step and fell. `benchmarks.push_grid --route goal` (1.75 m at 1.3 m/s at 9
 # and 13 s, at 1.0 m/s, 1.5 m at 1.2 m/s): 35 -> 83 of 96 pushes of 100-200 N survived; `--route curve` (circles of
-# 4-10 m, six walkers): 66 -> 125 of 144; `--route spot` (three walkers, 60-150 N each way): 79 -> 96 of 144.
+# 4-10 m, six walkers): 66 -> 125 of 144 (89 and 129 with the navigator's longer lookahead in the open,
+# planner.reactive.LOOKAHEAD_*); `--route spot` (three walkers, 60-150 N each way): 79 -> 96 of 144.
 HURRY_RATE = 1.0
 HURRY_WIDE_M = 0.2
 HURRY_WIDE_M_TURN = 0.1

@@ -47,18 +47,19 @@ TIGHT_PAD_M = 0.5  # ... and this much of the route before and after it
 # characters were otherwise the same)
 ARC_LOOKAHEAD = 1.3
 # Elsewhere the route is followed on a lookahead of 0.6 + 0.5 x the speed (m); walking in the open (no obstacle
-# sensed within LOOKAHEAD_CLEAR_M, not on a tight arc, not avoiding or turning) it is steered on LOOKAHEAD_M +
-# LOOKAHEAD_S x the speed. Until session 26 the short lookahead was used everywhere: 1.25 m at 1.3 m/s, so short
-# that on a straight route to a goal the steering and the body's sway from step to step fed each other, and the
-# walker wove from side to side (0.07 m, yaw rates up to 0.17-0.27 rad/s, a quarter of the time over the gait's
-# ADAPT_YAW_MAX). The gait then counted every such moment as turning, so its
-# push-off and angular-momentum correction never came in: towards a goal 80 m ahead the 1.75 m man walked 1.06-1.11
-# m/s of his 1.3 (1.27 with no goal), his ankle curve at r 0.48-0.60 (0.82), and a 1.5 m man asked for 1.4 m/s fell.
-# With 2.55 m at 1.3 m/s the yaw rates stay under 0.07 rad/s and those walks are as fast as with no goal.
-# With the long lookahead everywhere a walker avoiding an unplanned cylinder cut 6 mm into its half-width.
+# within LOOKAHEAD_CLEAR_M, the sensor's reach; not on a tight arc, not avoiding or turning) it is steered on
+# LOOKAHEAD_M + LOOKAHEAD_S x the speed. Until session 26 the short lookahead was used everywhere: 1.25 m at
+# 1.3 m/s, so short that on a straight route to a goal the steering and the body's sway from step to step fed each
+# other, and the walker wove from side to side (0.07 m, yaw rates up to 0.17-0.27 rad/s, a quarter of the time over
+# the gait's ADAPT_YAW_MAX). The gait then counted every such moment as turning, so its push-off and angular-momentum
+# correction never came in: towards a goal 80 m ahead the 1.75 m man walked 1.06-1.11 m/s of his 1.3 (1.27 with no
+# goal), his ankle curve at r 0.48-0.60 (0.82), and a 1.5 m man asked for 1.4 m/s fell. With 2.55 m at 1.3 m/s the
+# yaw rates stay under 0.07 rad/s and those walks are as fast as with no goal. With the long lookahead everywhere a
+# walker avoiding an unplanned cylinder cut 6 mm into its half-width; with no obstacle within 1.5 m (rather than
+# 2.5 m) two random fields of the navigation suite (random_3 seed 4, random_7 seed 6) touched one.
 LOOKAHEAD_M = 0.6
 LOOKAHEAD_S = 1.5
-LOOKAHEAD_CLEAR_M = 1.5
+LOOKAHEAD_CLEAR_M = 2.5
 # ... and only while the route runs on straight to the far point: within LOOKAHEAD_BEND_RAD of its direction where the
 # walker is (a curve of about 13 m radius or wider). Past a waypoint where the route turns back, the far point cut
 # the corner: a 1.62 m, 109 kg man of benchmarks.turn_survey (76) missed the waypoint and turned about for 25 s.

@@ -27,9 +27,10 @@ def _scenario(
     mass: float | None = None,
     sex: str | None = None,
     stride: float | None = None,
+    goal: tuple[float, float] | None = None,
 ):
     """A straight walk; the mass by default grows with the height squared (70 kg at 1.75 m); ``stride`` is the
-    style's step_length_scale."""
+    style's step_length_scale; ``goal`` (x, y), if given, is walked towards (the navigator steers)."""
     walker = {
         "speed_mps": speed,
         "height_m": height,
@@ -39,7 +40,10 @@ def _scenario(
         walker["sex"] = sex
     if stride is not None:
         walker["step_length_scale"] = stride
-    return parse_scenario({"version": 1, "seed": seed, "walker": walker, "max_time_s": seconds})
+    doc = {"version": 1, "seed": seed, "walker": walker, "max_time_s": seconds}
+    if goal is not None:
+        doc["goal"] = {"position": list(goal)}
+    return parse_scenario(doc)
 
 
 def _walk(speed: float, height: float = 1.75, seconds: float = 60.0, seed: int = 0, **body):
@@ -441,14 +445,10 @@ def test_straight_walk_to_a_goal_walks_as_well_as_with_no_goal(height, speed):
     push-off and angular-momentum correction never came in: 1.75 m at 1.3 m/s made 1.06 m/s against 1.27 (ankle
     r 0.48 against 0.82), and 1.5 m at 1.4 m/s fell (planner.reactive.LOOKAHEAD_S)."""
     out = {}
-    for goal in (False, True):
-        doc = {"version": 1, "walker": {"height_m": height, "mass_kg": 70.0 * (height / 1.75) ** 2,
-                                         "speed_mps": speed}, "max_time_s": 40.0, "seed": 0}  # fmt: skip
-        if goal:
-            doc["goal"] = {"position": [80.0, 0.0]}
-        s = Simulation(parse_scenario(doc)).run().summary
+    for goal in (None, (80.0, 0.0)):
+        s = Simulation(_scenario(speed, height, 40.0, goal=goal)).run().summary
         assert s["status"] == "timeout" and not s["fell"], (goal, s["message"])
-        out[goal] = (s["mean_speed_mps"], s["gait"]["ankle_r"])
+        out[goal is not None] = (s["mean_speed_mps"], s["gait"]["ankle_r"])
     assert out[True][0] >= 0.97 * out[False][0], out
     assert out[True][1] >= out[False][1] - 0.05, out
 
@@ -587,9 +587,9 @@ def test_pushed_sideways_walking_to_a_goal_or_round_a_curve_steps_out(route, at,
     a circle of 5 m (``benchmarks.push_grid --route goal|curve``). Until session 26 no step hurried, and footsteps went
     out no further than 0.6 leg lengths, once the yaw rate asked for reached 0.1 rad/s: in a curve, and in every walk
     to a goal as soon as the navigator steered back after the push. These walks fell 4 times of 8 towards the goal
-    (at 9 s; at 13 s, -y, the first phase still falls now) and 4 times of 8 in the curve; of ``push_grid``'s 100-200 N pushes towards a goal (four walkers, 96) 35 were
-    survived, round curves (six, 144) 66; now 83 and 125 (89 and 129 with the navigator's longer lookahead in the
-    open, planner.reactive.LOOKAHEAD_*)."""
+    (at 9 s; at 13 s, -y, the first phase still falls now) and 4 times of 8 in the curve; of ``push_grid``'s
+    100-200 N pushes towards a goal (four walkers, 96) 35 were survived, round curves (six, 144) 66; now 83 and 125
+    (89 and 129 with the navigator's longer lookahead in the open, planner.reactive.LOOKAHEAD_*)."""
     _survives_pushes_on_route(1.75, 1.3, route, at, side, 150.0)
 
 

@@ -25,6 +25,8 @@ import math
 import multiprocessing as mp
 from typing import Any
 
+import numpy as np
+
 from benchmarks.walk_matrix import check_walker, walker_doc
 from walker_addon.core.scenario import parse_scenario
 from walker_addon.core.simulation import simulate
@@ -57,7 +59,7 @@ def headings(height: float, speed: float, route: str, radius: float, times: list
     res = simulate(parse_scenario(route_doc(height, speed, route, radius, max(times) + 0.1)))
     out = []
     for t in times:
-        i = min(range(len(res.frame_time)), key=lambda k: abs(float(res.frame_time[k]) - t))
+        i = int(np.abs(res.frame_time - t).argmin())  # the frame nearest t
         w, x, y, z = (float(v) for v in res.qpos[i, 3:7])
         out.append(math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
     return out

@@ -308,3 +308,17 @@ def test_stands_still_after_stopping_at_the_goal():
     s = simulate(parse_scenario(doc)).summary
     assert s["status"] == "reached" and s["message"].endswith("and stopped"), s["message"]
     assert s["sim_time_s"] < 16.0
+
+
+@pytest.mark.parametrize("draw", [11, 161])
+def test_stands_as_soon_as_the_capture_point_is_inside_the_feet(draw):
+    """`benchmarks.stop_survey` draws 11 (a 1.77 m, 97.5 kg woman) and 161 (a 1.62 m, 105 kg man) arrive at their goals
+    swaying sideways. The walker stood only at a touch-down with its centre of mass slower than 0.2 m/s, so it stepped
+    in place: each step hurried wide and landed beyond the capture point, the body swung 0.25-0.4 m/s to the other side,
+    and the walker rocked from foot to foot for 11.7 and 14.5 s before it came to rest. It now stands at the first
+    touch-down with the capture point inside the feet (controller.STAND_XI_INSIDE_M): 2.4 and 2.9 s."""
+    from benchmarks.stop_survey import stop_scenario
+
+    s = simulate(parse_scenario(stop_scenario(draw))).summary
+    assert s["status"] == "reached" and s["message"].endswith("and stopped"), s["message"]
+    assert s["sim_time_s"] - s["time_to_goal_s"] < 5.0

@@ -186,6 +186,14 @@ SPEED_LEAD = 1.333  # m/s: how far the gait's speed set point may lead the body'
 MAX_REACH = 0.75  # leg lengths: the longest step ahead of the stance ankle
 DECEL = 0.8  # m/s^2: and slows down at most this fast (people stop within two steps)
 STAND_SPEED_MPS = 0.2  # the walker stands (stops stepping) once its centre of mass is this slow
+# ... or, up to STAND_SPEED_MAX_MPS, once its capture point is STAND_XI_INSIDE_M inside the feet at a touch-down
+# (session 27): the body then comes to rest over the feet without another step. Stepping in place until it was slow
+# enough, a walker that arrived swaying sideways rocked from foot to foot: each step hurried wide and landed beyond the
+# capture point, the body swung 0.25-0.4 m/s to the other side and never touched down slowly. `benchmarks.stop_survey
+# --n 200`: from the goal to rest median 2.24 s both ways, longest 14.46 -> 3.74 s (three walks over 10 s); inside by
+# 0.015 m the same, by 0.05 m walk 161 fell; with no speed bound the same, 0.4 m/s longest 4.14 s.
+STAND_XI_INSIDE_M = 0.03
+STAND_SPEED_MAX_MPS = 0.6
 STAND_SETTLE_RATE = 2.0  # 1/s
 # standing after a stop, the planned centre of mass is put beyond the reference against the measured one's offset
 # from it (gain, 1) and its velocity (s), by at most STAND_FB_MAX_M
@@ -1070,6 +1078,15 @@ class WalkController:
 
     def _clip_to_support(self, p: tuple[float, float]) -> tuple[float, float]:
         """Clip to the support of both soles (their common bounding box in the walking frame)."""
+        return self._support_box(p)[0]
+
+    def _inside_support(self, p: tuple[float, float]) -> float:
+        """How far ``p`` lies inside the support of both soles (m, from the nearest edge of their common bounding
+        box in the walking frame; negative outside)."""
+        return self._support_box(p)[1]
+
+    def _support_box(self, p: tuple[float, float]) -> tuple[tuple[float, float], float]:
+        """``p`` clipped to the support of both soles, and how far inside it ``p`` lies (negative: outside)."""
         fl, fr = self.feet["l"], self.feet["r"]
         yaw = fr.yaw + 0.5 * wrap(fl.yaw - fr.yaw)
         c, s = math.cos(yaw), math.sin(yaw)
@@ -1083,8 +1100,9 @@ class WalkController:
             lo_y = min(lo_y, fy - half)
             hi_y = max(hi_y, fy + half)
         px, py = c * (p[0] - ox) + s * (p[1] - oy), -s * (p[0] - ox) + c * (p[1] - oy)
+        inside = min(px - lo_x, hi_x - px, py - lo_y, hi_y - py)
         px, py = max(lo_x, min(hi_x, px)), max(lo_y, min(hi_y, py))
-        return ox + c * px - s * py, oy + s * px + c * py
+        return (ox + c * px - s * py, oy + s * px + c * py), inside
 
     def _step_zmp(self, m: Measured, sp: StepPlan) -> tuple[float, float]:
         """Centre of pressure for this tick, and the swing target's adjustment (stepping strategy)."""
@@ -1343,7 +1361,13 @@ class WalkController:
                 self._caution_until = m.t + CAUTION_S
                 self.cautions += 1
         body_speed = math.hypot(m.com_vel[0], m.com_vel[1])
-        if self.stopping and body_speed < STAND_SPEED_MPS:
+        if self.stopping and (
+            body_speed < STAND_SPEED_MPS
+            or (
+                body_speed < STAND_SPEED_MAX_MPS
+                and self._inside_support(self._xi_measured(m)) > STAND_XI_INSIDE_M
+            )
+        ):
             # the closing step is down and the body has come to rest over the feet: stand
             tel.phase = "stand"
             self.stopped_at = m.t

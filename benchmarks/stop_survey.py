@@ -7,7 +7,8 @@ Walk i (its own seeded draw) is a character over the whole range (height 1.4-2.1
 up to 170 deg either way (so most turn first), 40 s at most. A walk that reaches its goal ends half a second after
 the walker stands still there (``simulation.STILL_*``), so the time from reaching the goal to the end of the walk is
 how long it takes to come to rest. Printed: how many fell, how many came to rest, and the median and longest time
-from reaching the goal to rest; then every walk that did not come to rest, with its character.
+from reaching the goal to rest; how far apart the feet stand at rest, in hip widths (the walk's step width is 1), and
+the walks standing wider than 1.6; then every walk that did not come to rest, with its character.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ import statistics
 from typing import Any
 
 from benchmarks.random_scenarios import random_style, random_walker, survey
+
+WIDE_STANCE = 1.6  # hip widths: a stance this wide or wider is listed
 
 
 def stop_scenario(i: int) -> dict[str, Any]:
@@ -36,26 +39,42 @@ def stop_scenario(i: int) -> dict[str, Any]:
     }
 
 
-def _run(i: int) -> tuple[int, str, float | None, dict]:
+def stance_width(controller: Any) -> float:
+    """How far apart the feet stand across their mean heading, in hip widths (the walk's step width: 1)."""
+    fl, fr = controller.feet["l"], controller.feet["r"]
+    yaw = fr.yaw + 0.5 * math.remainder(fl.yaw - fr.yaw, 2.0 * math.pi)
+    across = -math.sin(yaw) * (fl.x - fr.x) + math.cos(yaw) * (fl.y - fr.y)
+    return across / (2.0 * controller.half_width)
+
+
+def _run(i: int) -> tuple[int, str, float | None, float, dict]:
     from walker_addon.core.scenario import parse_scenario
-    from walker_addon.core.simulation import simulate
+    from walker_addon.core.simulation import Simulation
 
     doc = stop_scenario(i)
-    s = simulate(parse_scenario(doc)).summary
+    sim = Simulation(parse_scenario(doc))
+    s = sim.run().summary
     rested = s["status"] == "reached" and s["message"].endswith("and stopped")
     rest = s["sim_time_s"] - s["time_to_goal_s"] if rested else None
-    return i, s["status"], rest, doc["walker"]
+    return i, s["status"], rest, stance_width(sim.controller), doc["walker"]
 
 
 def main() -> None:
     rows = survey(__doc__, _run, 100)
-    rests = [r for _, _, r, _ in rows if r is not None]
-    fell = sum(1 for _, status, _, _ in rows if status == "fell")
+    rests = [r for _, _, r, _, _ in rows if r is not None]
+    fell = sum(1 for _, status, _, _, _ in rows if status == "fell")
     line = f"{len(rows)} walks: fell {fell}, came to rest at the goal {len(rests)}"
     if rests:
         line += f"; from reaching the goal to rest: median {statistics.median(rests):.2f} s, longest {max(rests):.2f} s"
     print(line)
-    for i, status, rest, w in rows:
+    widths = [wd for _, _, r, wd, _ in rows if r is not None]
+    if widths:
+        wide = [i for i, _, r, wd, _ in rows if r is not None and wd > WIDE_STANCE]
+        print(
+            f"feet apart at rest (hip widths): median {statistics.median(widths):.2f}, widest {max(widths):.2f}; "
+            f"over {WIDE_STANCE:g}: {len(wide)} ({', '.join(map(str, wide)) or '-'})"
+        )
+    for i, status, rest, _, w in rows:
         if rest is None:
             print(f"  {i}: {status}, {w}")
 

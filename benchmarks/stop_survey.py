@@ -20,7 +20,7 @@ from typing import Any
 
 from benchmarks.random_scenarios import random_style, random_walker, survey
 
-WIDE_STANCE = 1.6  # hip widths: a stance this wide or wider is listed
+WIDE_STANCE = 1.6  # hip widths: the walks standing wider than this at rest are listed
 
 
 def stop_scenario(i: int) -> dict[str, Any]:

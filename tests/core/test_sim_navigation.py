@@ -322,3 +322,18 @@ def test_stands_as_soon_as_the_capture_point_is_inside_the_feet(draw):
     s = simulate(parse_scenario(stop_scenario(draw))).summary
     assert s["status"] == "reached" and s["message"].endswith("and stopped"), s["message"]
     assert s["sim_time_s"] - s["time_to_goal_s"] < 5.0
+
+
+@pytest.mark.parametrize("height", [1.4, 2.1])
+def test_stop_survey_measures_the_stance_in_hip_widths(height):
+    """The stop survey's stance at rest (benchmarks.stop_survey.stance_width): the starting stance, feet at the hips'
+    width, is 1; a foot moved out by a hip width makes it 2, whichever way the walker faces."""
+    from benchmarks.stop_survey import stance_width
+
+    doc = {"version": 1, "walker": {"height_m": height}, "start": {"heading_deg": 130.0}, "max_time_s": 1.0}
+    c = Simulation(parse_scenario(doc)).controller
+    assert stance_width(c) == pytest.approx(1.0, abs=1e-9)
+    fl = c.feet["l"]
+    w = 2.0 * c.half_width
+    c.feet["l"] = type(fl)(fl.x - w * math.sin(fl.yaw), fl.y + w * math.cos(fl.yaw), fl.yaw, fl.roll)
+    assert stance_width(c) == pytest.approx(2.0, abs=1e-9)

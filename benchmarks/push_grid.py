@@ -69,13 +69,11 @@ def run_push(case: tuple[float, float, float, str, float, str, float, float]) ->
     """One pushed walk; True when it did not fall. ``side``: "+y", "-y", "+x" or "-x", in the frame turned by
     ``yaw`` (rad) from the world's."""
     height, speed, t, side, force, route, radius, yaw = case
-    sign = force if side[0] == "+" else -force
+    f = force if side[0] == "+" else -force
     c, s = math.cos(yaw), math.sin(yaw)
-    fx, fy = (c, s) if side[1] == "x" else (-s, c)
+    ux, uy = (c, s) if side[1] == "x" else (-s, c)  # the push's direction in the world
     scenario = route_doc(height, speed, route, radius, t + 6.0)
-    scenario["pushes"] = [
-        {"time_s": t, "body": "torso", "force_n": [sign * fx, sign * fy, 0.0], "duration_s": 0.2}
-    ]
+    scenario["pushes"] = [{"time_s": t, "body": "torso", "force_n": [f * ux, f * uy, 0.0], "duration_s": 0.2}]
     return simulate(parse_scenario(scenario)).summary["status"] != "fell"
 
 

@@ -5,7 +5,7 @@ import time
 
 import pytest
 
-from walker_addon.core.controller import wrap
+from walker_addon.core.controller import Foot, wrap
 from walker_addon.core.scenario import parse_scenario
 from walker_addon.core.simulation import Simulation, simulate
 
@@ -335,5 +335,5 @@ def test_stop_survey_measures_the_stance_in_hip_widths(height):
     assert stance_width(c) == pytest.approx(1.0, abs=1e-9)
     fl = c.feet["l"]
     w = 2.0 * c.half_width
-    c.feet["l"] = type(fl)(fl.x - w * math.sin(fl.yaw), fl.y + w * math.cos(fl.yaw), fl.yaw, fl.roll)
+    c.feet["l"] = Foot(fl.x - w * math.sin(fl.yaw), fl.y + w * math.cos(fl.yaw), fl.yaw, fl.roll)
     assert stance_width(c) == pytest.approx(2.0, abs=1e-9)

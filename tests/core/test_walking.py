@@ -604,6 +604,63 @@ def test_pushed_turning_on_the_spot_steps_out(side):
     _survives_pushes_on_route(1.5, 1.2, "spot", 2.0, side, 100.0)
 
 
+@pytest.mark.parametrize("side", ["+y", "-y"])
+def test_pushed_sideways_turning_on_the_spot_holds_the_turn(side):
+    """The default walker (1.75 m) turning on the spot from standing towards a goal 4 m behind it, pushed sideways
+    with 100 N for 0.2 s at four phases of the turn (``benchmarks.push_grid --route spot``). The turn's slow steps
+    and its opening feet left the catching steps late and turned them, so that the push became a fall backwards:
+    before session 28 two of each four walks fell, either way. Now a footstep wanted beyond the sideways reach hurries
+    the step (controller.SPOT_REACH_M), and a step hurried that much holds the turn (SPOT_HOLD_*): the walker steps
+    in place at the gait's pace, its feet not turned, and turns on afterwards. Of push_grid's 144 pushes of 60-150 N
+    during the turn (three walkers, either way along and across) 113 were survived, now 134."""
+    _survives_pushes_on_route(1.75, 1.3, "spot", 2.0, side, 100.0)
+
+
+def test_a_step_hurried_on_the_spot_holds_the_turn():
+    """controller.WalkController on the spot: the step hurries from the footstep the stepping strategy wants beyond
+    the sideways reach (``_beyond_reach``): none up to SPOT_REACH_M, fully HURRY_M beyond. A hurry of SPOT_HOLD_K or
+    more holds the turn for SPOT_HOLD_S: the next ticks ask for no turning (no footstep turned, no slow turn step),
+    until the navigator asks for a forward speed above SPOT_HOLD_CANCEL_MPS; the rest of that turn is stepped at the
+    gait's pace."""
+    import dataclasses
+
+    from walker_addon.core.controller import (
+        HURRY_M,
+        SPOT_HOLD_CANCEL_MPS,
+        SPOT_HOLD_K,
+        SPOT_HOLD_S,
+        SPOT_REACH_M,
+        Command,
+    )
+
+    sim = Simulation(parse_scenario({"version": 1, "walker": {"speed_mps": 1.0}, "max_time_s": 0.1}))
+    ctl = sim.controller
+    m = sim._measure()
+    turn = Command(speed_mps=0.0, yaw_rate_rps=1.2)
+    ctl.cmd = turn
+    assert ctl._on_spot()
+    st = ctl.tel.stance
+    xi = ctl._xi_measured(m)
+    # the capture point over the stance sole: no other hurry
+    ctl.feet[st] = dataclasses.replace(ctl.feet[st], x=xi[0], y=xi[1])
+    k_low = 0.8 * SPOT_HOLD_K
+    for beyond, want in ((-0.2, 0.0), (SPOT_REACH_M, 0.0), (SPOT_REACH_M + k_low * HURRY_M, k_low)):
+        ctl._beyond_reach = beyond
+        assert ctl._hurry(m) == pytest.approx(want, abs=1e-9), beyond
+        assert ctl._spot_hold_until < m.t  # under SPOT_HOLD_K: the turn goes on
+    ctl._beyond_reach = SPOT_REACH_M + HURRY_M
+    assert ctl._hurry(m) == pytest.approx(1.0)
+    assert ctl._spot_hold_until == pytest.approx(m.t + SPOT_HOLD_S)
+    # held: the tick asks for no turning, whatever the navigator asks
+    ctl._beyond_reach = -1.0
+    ctl.update(m, turn, 0.012)
+    assert ctl.cmd.yaw_rate_rps == 0.0 and not ctl._on_spot()
+    assert ctl._spot_held  # and the rest of this turn is not slowed (TURN_STEP_TIME)
+    # walking on ends the hold at once
+    ctl.update(m, Command(speed_mps=SPOT_HOLD_CANCEL_MPS + 0.05, yaw_rate_rps=1.2), 0.012)
+    assert ctl.cmd.yaw_rate_rps == 1.2 and ctl._spot_hold_until < m.t
+
+
 def _survives_pushes_on_route(
     height: float, speed: float, route: str, at: float, side: str, force: float
 ) -> None:

@@ -169,6 +169,27 @@ HURRY_WIDE_M_STRAIGHT = 0.05
 # spot` (three walkers, 60-150 N each way, 144 pushes): 96 -> 113 survived (112 from the heel itself, 108 behind it
 # alone).
 HURRY_SPOT_BACK_M = 0.03
+# Pushed while turning on the spot (session 28). The turn's slow steps (TURN_STEP_TIME) and the feet opening and
+# closing by up to 60 / 28 deg a step left the catching steps late, and turned them: a sideways push became a fall
+# backwards a step later, where footsteps reach least (0.4 leg lengths, against 0.65 sideways). So:
+# - on the spot the step also hurries once the footstep the stepping strategy wants lies more than SPOT_REACH_M
+#   beyond the sideways reach (LAT_MAX), fully HURRY_M beyond; measured in single support only (in double support the
+#   prediction, from the stance foot alone, is far off: a turn resumed from stepping in place predicted 0.45 m);
+# - a step that hurries by SPOT_HOLD_K or more holds the turn for SPOT_HOLD_S (from the last such tick): no turning
+#   asked for, so the walker steps in place at the gait's own pace, its footsteps not turned, the steps hurrying as
+#   on the spot; then the turn goes on where it was. The hold ends at once if the navigator asks for a forward speed
+#   above SPOT_HOLD_CANCEL_MPS (walking on, the walk's own hurries catch the body). The rest of a turn held so is
+#   stepped at the gait's pace too, not slowed by TURN_STEP_TIME: the slow step turns need the body calm, as it is from
+#   standing; resumed from stepping in place, the swaying body's capture point ran out past the reach again and the
+#   turn was held again (`benchmarks.random_scenarios --push-force 150` scenario 21 fell so, walking off at 8.1 s).
+# `benchmarks.push_grid --route spot` (1.75, 1.5, 1.9 m; sideways, from behind and the front; 144 pushes of 60-150 N):
+# 113 -> 134 survived (the reach alone 127, the hold alone 132); of 100-200 N 93 -> 122 (the hold alone 116). In the 240
+# unpushed turns of `benchmarks.turn_survey` neither ever acts (the same walks bit for bit). docs/method.md, "Pushed
+# while turning on the spot: the turn held".
+SPOT_REACH_M = 0.0
+SPOT_HOLD_K = 0.5
+SPOT_HOLD_S = 1.0
+SPOT_HOLD_CANCEL_MPS = 0.05
 HURRY_FWD_L = 0.08
 HURRY_FWD_RAMP_L = 0.05
 HURRY_FWD_RATE = 1.0
@@ -670,6 +691,11 @@ class WalkController:
         self._plan_shift = (0.0, 0.0)
         self._last_xi_T = None
         self._ahead = 0.0  # m: the predicted capture point at touch-down ahead of the plan's (_step_zmp)
+        # m: how far the footstep the stepping strategy wants lies beyond the sideways reach, in single support
+        # (_step_zmp; negative within it, or in double support)
+        self._beyond_reach = -1.0
+        self._spot_hold_until = -1.0  # s: until then a turn on the spot is held (SPOT_HOLD_*)
+        self._spot_held = False  # this turn on the spot has been held (SPOT_HOLD_*): its steps are not slowed
         self.last_step_len = 0.0
         self._first_len = 0.0
         self.shift_zmp = (mx, my)
@@ -841,6 +867,12 @@ class WalkController:
         self._tick_s = dt
         if cmd.speed_mps > self.max_speed_mps:
             cmd = replace(cmd, speed_mps=self.max_speed_mps)
+        if m.t < self._spot_hold_until and not cmd.stop:
+            # pushed while turning on the spot: the turn is held while the steps catch the body (SPOT_HOLD_*)
+            if cmd.speed_mps > SPOT_HOLD_CANCEL_MPS:
+                self._spot_hold_until = -1.0
+            else:
+                cmd = replace(cmd, yaw_rate_rps=0.0, end_heading=None)
         self.cmd = cmd
         tel = self.tel
         want = 0.0 if cmd.stop else max(0.0, cmd.speed_mps)
@@ -916,12 +948,14 @@ class WalkController:
         if key != self._plan_v:
             self._plan_v, self._plan = key, self._adapted_plan(v_plan)
         plan = self._plan
+        if m.t < self._spot_hold_until:
+            self._spot_held = True
+        elif not self._on_spot():
+            self._spot_held = False
         if self._on_spot():
-            plan = replace(
-                plan,
-                step_time_s=TURN_STEP_TIME * plan.step_time_s,
-                double_support_s=TURN_STEP_TIME * plan.double_support_s,
-            )
+            # slow step turns, but not for the rest of a turn held after a push (SPOT_HOLD_*)
+            k = 1.0 if self._spot_held else TURN_STEP_TIME
+            plan = replace(plan, step_time_s=k * plan.step_time_s, double_support_s=k * plan.double_support_s)
         elif turning and plan.step_time_s > self._turn_t_max:
             k = self._turn_t_max / plan.step_time_s
             plan = replace(
@@ -1162,6 +1196,11 @@ class WalkController:
             mg = margin * min(1.0, max(0.0, vf) / 1.0) + k_speed * max(0.0, self.cmd_speed - vf)
             nominal.x, nominal.y = base[0] + dx - mg * mc0, base[1] + dy - mg * ms0
             self._plan_shift = (dx, dy)
+            # in single support the prediction holds: how far the footstep wanted lies beyond reach (SPOT_REACH_M)
+            if tel.step_time > DS_LIFT * sp.double_support_s:
+                side = 1.0 if tel.stance == "r" else -1.0  # the swing side
+                lat = side * (-ms0 * (nominal.x - st.x) + mc0 * (nominal.y - st.y))
+                self._beyond_reach = lat - LAT_MAX * self.L
             self._keep_feet_apart(nominal, st, tel.stance)
         return zmp
 
@@ -1191,7 +1230,9 @@ class WalkController:
         or turning: the measured capture point has left the stance sole on its outer side (pushed towards the stance
         foot), where the swing foot cannot step (it does not cross the stance foot's line): it lands sooner, beside
         the stance foot, so that the stance foot can step out; or it runs far beyond a step's width towards the
-        swing side, ahead of the step plan, or behind the stance heel: the foot that catches it lands sooner."""
+        swing side, ahead of the step plan, or behind the stance heel: the foot that catches it lands sooner. On the
+        spot, also once the footstep that would catch it lies beyond the sideways reach; a hurry there of SPOT_HOLD_K or
+        more holds the turn (sets ``_spot_hold_until``)."""
         st = self.feet[self.tel.stance]
         xi = self._xi_measured(m)
         side = 1.0 if self.tel.stance == "r" else -1.0  # the swing side, in the stance foot's lateral axis
@@ -1203,7 +1244,9 @@ class WalkController:
         # walking straight below brisk walking, sooner (HURRY_WIDE_M_STRAIGHT); in curves and steering from
         # HURRY_WIDE_M_TURN (the capture point runs a little wide of the feet there by design); turning on the spot,
         # where the body sways wider, from HURRY_WIDE_M
-        spot = abs(self.cmd.yaw_rate_rps) >= ADAPT_YAW_MAX and self._on_spot()
+        # (or a turn on the spot held after such a push: SPOT_HOLD_*)
+        held = m.t < self._spot_hold_until
+        spot = (abs(self.cmd.yaw_rate_rps) >= ADAPT_YAW_MAX and self._on_spot()) or held
         if spot:
             w_m = HURRY_WIDE_M
         else:
@@ -1229,7 +1272,12 @@ class WalkController:
             heel = self.b.heel_behind_ankle
             k_back = min(1.0, max(0.0, (-ahead - heel - HURRY_SPOT_BACK_M) / HURRY_M))
             k_fwd = min(1.0, max(0.0, (ahead - (self.b.foot_length - heel)) / HURRY_M))
-        return max(HURRY_RATE * k_out, k_side, HURRY_FWD_RATE * k_fwd, HURRY_BACK_RATE * k_back)
+            # or the footstep that would catch it beyond the sideways reach (SPOT_REACH_M)
+            k_side = max(k_side, min(1.0, max(0.0, (self._beyond_reach - SPOT_REACH_M) / HURRY_M)))
+        k = max(HURRY_RATE * k_out, k_side, HURRY_FWD_RATE * k_fwd, HURRY_BACK_RATE * k_back)
+        if spot and k >= SPOT_HOLD_K:
+            self._spot_hold_until = m.t + SPOT_HOLD_S
+        return k
 
     def _heel_rise_max(self) -> float:
         """How far the trailing heel rises before toe-off (rad, at 1.2 m/s and faster)."""
@@ -1349,6 +1397,7 @@ class WalkController:
         tel.stance = sw
         tel.step_time = 0.0
         self._ahead = 0.0
+        self._beyond_reach = -1.0
         tel.step_index += 1
         self.steps_taken += 1
         tel.plan = plan

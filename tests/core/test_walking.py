@@ -783,6 +783,51 @@ def test_pushed_sideways_while_standing_steps_out_to_that_side(walker, force_y, 
     assert "stopped in front of an obstacle" in s["message"]
 
 
+@pytest.mark.parametrize(
+    "walker, force_y",
+    [
+        ({"height_m": 1.75, "mass_kg": 70.0, "speed_mps": 1.0}, 200.0),
+        ({"height_m": 1.5, "mass_kg": 50.0, "sex": "female", "speed_mps": 1.0}, -200.0),
+    ],
+)
+def test_standing_wide_after_a_catching_step_keeps_its_legs_in_reach(walker, force_y):
+    """Standing after a stop, pushed sideways with 200 N for 0.2 s at 9 s: the walker catches itself with a wide step
+    and stands with its feet about 3 hip widths apart. At the walk's pelvis height the legs were then at their reach,
+    and the standing feedback's sideways shift of the pelvis put one out of it: its knee target flipped between
+    straight and bent from tick to tick, the feet tipped toes up, the body rolled back onto the heels, and both
+    walkers fell 1-4 s later, stepping backwards. Now the pelvis stands lower by what the wider stance needs
+    (controller.STAND_REACH, ``_stand_drop``), going down at STAND_DROP_RATE at most."""
+    s = _standing_pushed(walker, force_y, 9.0)
+    assert s["status"] == "timeout" and not s["fell"], s["message"]
+
+
+def test_the_pelvis_stands_lower_only_as_far_as_a_wider_stance_needs():
+    """controller.WalkController._stand_drop: nothing in the starting stance or a narrower one; in a wider or
+    staggered one, the drop that keeps each leg's reach what it is in the starting stance."""
+    import dataclasses
+
+    from walker_addon.core.controller import STAND_FB_MAX_M, STAND_REACH
+
+    sim = Simulation(parse_scenario({"version": 1, "max_time_s": 0.1}))
+    ctl = sim.controller
+    fl, fr = ctl.feet["l"], ctl.feet["r"]
+    assert ctl._stand_drop() == 0.0
+    yaw = 0.7
+    c, s = math.cos(yaw), math.sin(yaw)
+    reach, hw, m0 = STAND_REACH * ctl.leg, ctl.half_width, STAND_FB_MAX_M
+    top = math.sqrt(reach * reach - m0 * m0)  # the leg's height below the hip in the starting stance
+    for stagger, width, d in (
+        (0.0, 1.5 * hw, None),  # narrower: nothing
+        (0.0, 2.0 * hw + 0.2, 0.1 + m0),  # 0.2 m wider: each leg 0.1 m further out
+        (0.3, 2.0 * hw, math.hypot(0.15, m0)),  # staggered 0.3 m: each ankle 0.15 m ahead or behind its hip
+    ):
+        ctl.feet["l"] = dataclasses.replace(fl, x=c * stagger - s * width, y=s * stagger + c * width, yaw=yaw)
+        ctl.feet["r"] = dataclasses.replace(fr, x=0.0, y=0.0, yaw=yaw)
+        want = 0.0 if d is None else top - math.sqrt(reach * reach - d * d)
+        assert ctl._stand_drop() == pytest.approx(want, abs=1e-12), (stagger, width)
+    assert want > 0.0
+
+
 def test_a_standing_capture_point_beside_the_feet_is_stepped_to_by_the_foot_on_its_side():
     """Which foot stands when a standing walker steps (controller.WalkController._resume_stance): beside the feet
     the other foot than the one on the capture point's side, wherever along the feet it lies; in front of or behind

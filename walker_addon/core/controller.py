@@ -222,6 +222,20 @@ STAND_FB_KP = 1.0
 STAND_FB_KD_S = 0.2
 STAND_FB_MAX_M = 0.05
 RECOVERY_MARGIN_M = 0.02  # a standing capture point this far outside the feet starts a step
+# Standing (and shifting the weight before a first step), the pelvis stands lower than z_pelvis where the feet are
+# wider apart or more staggered than in the starting stance: by as much as keeps each leg's reach (STAND_REACH of its
+# length, as walking's double-support dip) what it is in the starting stance with the pelvis STAND_FB_MAX_M off its
+# centre (session 28). At z_pelvis a straight leg reaches 0.19 m from below its hip (the 1.75 m man); standing with the
+# feet 3 hip widths apart (after a wide catching step, or a swaying arrival) needs all of it, so the standing
+# feedback's sideways shift of the pelvis put one leg out of reach. Its knee target then flipped between straight and
+# 15 deg from tick to tick (torque spikes of 50-80 N*m at the knee and ankle), both feet tipped toes up, the body
+# rolled back onto its heels and the walker stepped backwards and fell (the standing battery's 1.75 m man at 200 N,
+# pushed random scenario 50). The starting stance and any narrower one are unchanged (the same walks bit for bit).
+# The pelvis goes down at STAND_DROP_RATE at most: lowered at once (7 cm for a 1.41 m, 115 kg man standing with his
+# feet 0.6 m apart, staggered), the heavy body sank into its bent knees and fell (pushed random scenario 67); 0.05 and
+# 0.2 m/s give the same.
+STAND_REACH = 0.97
+STAND_DROP_RATE = 0.1  # m/s
 DIP_SCALE = 0.614  # share of the reach-limited pelvis dip taken in double support (brisk walking: FAST_*)
 # ... and below brisk walking (fading out as FAST_* fade in), a deeper dip: the legs more bent as the weight passes
 # from one to the other. Measured against 0.614 there (60 s walks): the 1.4 m character at 1.0-1.25 m/s (seeds 0-23
@@ -695,6 +709,7 @@ class WalkController:
         # (_step_zmp; negative within it, or in double support)
         self._beyond_reach = -1.0
         self._spot_hold_until = -1.0  # s: until then a turn on the spot is held (SPOT_HOLD_*)
+        self._drop_now = 0.0  # m: the pelvis this much lower, standing (STAND_REACH, STAND_DROP_RATE)
         self._spot_held = False  # this turn on the spot has been held (SPOT_HOLD_*): its steps are not slowed
         self.last_step_len = 0.0
         self._first_len = 0.0
@@ -1774,13 +1789,32 @@ class WalkController:
         pitch = lpitch * max(0.0, 1.0 - u / 0.45)
         return (x, y, z, yaw, pitch)
 
+    def _stand_drop(self) -> float:
+        """How much lower the pelvis stands than ``z_pelvis`` on the planted feet (STAND_REACH_*): enough that each
+        leg keeps the reach it has in the starting stance, with the pelvis STAND_FB_MAX_M off its centre."""
+        fl, fr = self.feet["l"], self.feet["r"]
+        yaw = fr.yaw + 0.5 * wrap(fl.yaw - fr.yaw)
+        c, s = math.cos(yaw), math.sin(yaw)
+        dx, dy = fl.x - fr.x, fl.y - fr.y
+        stagger, width = abs(c * dx + s * dy), abs(-s * dx + c * dy)
+        reach, m0 = STAND_REACH * self.leg, STAND_FB_MAX_M
+        # each ankle from its hip, horizontally (the pelvis between the feet, moved by the standing feedback)
+        d = math.hypot(0.5 * stagger, max(0.0, 0.5 * width - self.half_width) + m0)
+        if d <= m0:
+            return 0.0  # the starting stance, or narrower
+        return math.sqrt(reach * reach - m0 * m0) - math.sqrt(max(0.0, reach * reach - d * d))
+
     def _pelvis_height(self, sp: StepPlan, poses) -> float:
         """Pelvis height: highest at mid-stance, dipping smoothly into each double support by as much as the
         step's length needs for the legs to reach both feet."""
         tel = self.tel
         top = self.z_pelvis
         if tel.phase != "walk":
-            return top
+            # lowered from where the walk left it at STAND_DROP_RATE at most
+            step = STAND_DROP_RATE * self._tick_s
+            self._drop_now += max(-step, min(step, self._stand_drop() - self._drop_now))
+            return top - self._drop_now
+        self._drop_now = 0.0
         # the step really being taken: the stance foot to where the swing foot is going (and the one just
         # taken, early in the step)
         st = self.feet[tel.stance]

@@ -316,12 +316,40 @@ def test_stands_as_soon_as_the_capture_point_is_inside_the_feet(draw):
     swaying sideways. The walker stood only at a touch-down with its centre of mass slower than 0.2 m/s, so it stepped
     in place: each step hurried wide and landed beyond the capture point, the body swung 0.25-0.4 m/s to the other side,
     and the walker rocked from foot to foot for 11.7 and 14.5 s before it came to rest. It now stands at the first
-    touch-down with the capture point inside the feet (controller.STAND_XI_INSIDE_M): 2.4 and 2.9 s."""
+    touch-down with the capture point inside the feet (controller.STAND_XI_INSIDE_M): 2.4 and 2.9 s after reaching the
+    goal. (Standing wide, it then closes its feet, controller.TIDY_*: at rest 5.3 and 3.9 s after the goal.)"""
     from benchmarks.stop_survey import stop_scenario
 
-    s = simulate(parse_scenario(stop_scenario(draw))).summary
+    sim = Simulation(parse_scenario(stop_scenario(draw)))
+    ctl = sim.controller
+    stood: list[float] = []
+    touch_down = ctl._touch_down
+
+    def recorded(m, plan):
+        touch_down(m, plan)
+        if ctl.tel.phase == "stand" and not stood:
+            stood.append(m.t)
+
+    ctl._touch_down = recorded
+    s = sim.run().summary
     assert s["status"] == "reached" and s["message"].endswith("and stopped"), s["message"]
-    assert s["sim_time_s"] - s["time_to_goal_s"] < 5.0
+    assert stood and stood[0] - s["time_to_goal_s"] < 5.0
+    assert s["sim_time_s"] - s["time_to_goal_s"] < 8.0
+
+
+@pytest.mark.parametrize("draw", [135, 161])
+def test_a_wide_stance_at_the_goal_is_closed(draw):
+    """`benchmarks.stop_survey` draws 135 (a 1.66 m, 54 kg man with a long stride) and 161 arrive at their goals swaying, catch the sway
+    with a wide closing step and stood 2.6 and 2.9 hip widths apart at rest: the walk's last pose. Standing still
+    with the feet that wide, the walker now shifts its weight onto one foot and steps the other in beside it
+    (controller.TIDY_*): at rest 1.25 and 1.3 hip widths apart, 7.0 and 3.9 s after reaching the goal."""
+    from benchmarks.stop_survey import stance_width, stop_scenario
+
+    sim = Simulation(parse_scenario(stop_scenario(draw)))
+    s = sim.run().summary
+    assert s["status"] == "reached" and s["message"].endswith("and stopped"), s["message"]
+    assert stance_width(sim.controller) < 1.6
+    assert s["sim_time_s"] - s["time_to_goal_s"] < 8.0
 
 
 @pytest.mark.parametrize("height", [1.4, 2.1])

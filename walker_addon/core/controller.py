@@ -236,6 +236,17 @@ RECOVERY_MARGIN_M = 0.02  # a standing capture point this far outside the feet s
 # 0.2 m/s give the same.
 STAND_REACH = 0.97
 STAND_DROP_RATE = 0.1  # m/s
+# Stopped with the feet wide apart (session 28): a walker that arrived swaying, or caught a push with a wide step, stood
+# with its feet up to 3.3 hip widths apart, and the walk's last pose held that. Once the body is slower than
+# TIDY_SPEED_MPS with its capture point inside the feet and the feet more than TIDY_WIDTH_HW hip widths apart (across
+# their mean heading), the walker closes them, once per stop: the weight shifts onto the foot nearer the centre of mass
+# over SHIFT_S, as at the walk's start (the pelvis lowered until the other leg reaches from over that foot, STAND_REACH),
+# and the other foot takes a stop's closing step beside it. `benchmarks.stop_survey --n 200`: the widest stance at rest
+# 2.87 -> 2.13 hip widths, 5 -> 2 walks over 1.6 (walks 109, 135 and 161 from 2.05-2.87 to 1.25-1.57; 81 2.83 -> 1.75,
+# 11 2.63 -> 2.13: the closing step lands where the stepping strategy puts it), nothing fell; the longest walk from the
+# goal to rest 2.90 -> 7.02 s (the closing step comes once the body is nearly at rest).
+TIDY_WIDTH_HW = 1.6
+TIDY_SPEED_MPS = 0.1
 DIP_SCALE = 0.614  # share of the reach-limited pelvis dip taken in double support (brisk walking: FAST_*)
 # ... and below brisk walking (fading out as FAST_* fade in), a deeper dip: the legs more bent as the weight passes
 # from one to the other. Measured against 0.614 there (60 s walks): the 1.4 m character at 1.0-1.25 m/s (seeds 0-23
@@ -709,6 +720,9 @@ class WalkController:
         # (_step_zmp; negative within it, or in double support)
         self._beyond_reach = -1.0
         self._spot_hold_until = -1.0  # s: until then a turn on the spot is held (SPOT_HOLD_*)
+        # closing a wide stance (TIDY_*): from its weight shift to its closing step's landing
+        self._tidy = False
+        self._tidied_at: float | None = None  # the stop (stopped_at) whose stance was closed
         self._drop_now = 0.0  # m: the pelvis this much lower, standing (STAND_REACH, STAND_DROP_RATE)
         self._spot_held = False  # this turn on the spot has been held (SPOT_HOLD_*): its steps are not slowed
         self.last_step_len = 0.0
@@ -996,7 +1010,11 @@ class WalkController:
             self._resume_stepping(m, plan)
         if tel.phase == "stand":
             zmp = self._feet_centre()
-            if (want > 0.0 or turning) and m.t > 0.3:
+            if not (want > 0.0 or turning) and self._tidy_due(m):
+                # stopped with the feet wide apart: close them (TIDY_*)
+                self._start_tidy(m, plan)
+                zmp = self.shift_zmp
+            elif (want > 0.0 or turning) and m.t > 0.3:
                 tel.phase = "shift"
                 tel.step_time = 0.0
                 # the first step is the inner foot's when turning on the spot (it opens), else the left's
@@ -1435,6 +1453,9 @@ class WalkController:
             # the closing step is down and the body has come to rest over the feet: stand
             tel.phase = "stand"
             self.stopped_at = m.t
+            if self._tidy:
+                self._tidy = False
+                self._tidied_at = m.t  # once per stop: the stance it lands in is kept
             self.plan_steps = []
             return
         # stop with a closing step once slow; if the body still moves, step on (in place) until it does not
@@ -1789,6 +1810,45 @@ class WalkController:
         pitch = lpitch * max(0.0, 1.0 - u / 0.45)
         return (x, y, z, yaw, pitch)
 
+    def _tidy_due(self, m: Measured) -> bool:
+        """Standing after a stop, not yet tidied, with the feet more than TIDY_WIDTH_HW hip widths apart, the body
+        slower than TIDY_SPEED_MPS and its capture point inside the feet: time for the closing step (TIDY_*)."""
+        if self.stopped_at is None or self._tidied_at == self.stopped_at:
+            return False
+        if math.hypot(m.com_vel[0], m.com_vel[1]) >= TIDY_SPEED_MPS:
+            return False
+        fl, fr = self.feet["l"], self.feet["r"]
+        yaw = fr.yaw + 0.5 * wrap(fl.yaw - fr.yaw)
+        across = abs(-math.sin(yaw) * (fl.x - fr.x) + math.cos(yaw) * (fl.y - fr.y))
+        if across <= TIDY_WIDTH_HW * 2.0 * self.half_width:
+            return False
+        return self._inside_support(self._xi_measured(m)) > STAND_XI_INSIDE_M
+
+    def _start_tidy(self, m: Measured, plan: StepPlan) -> None:
+        """The closing step from a wide stance (TIDY_*): the weight shifts onto the foot nearer the centre of mass,
+        as at the walk's start, and the other foot steps in beside it (a stop's closing step)."""
+        tel = self.tel
+        self._tidied_at = self.stopped_at
+        self._tidy = True
+        fl, fr = self.feet["l"], self.feet["r"]
+        near_l = math.hypot(m.com[0] - fl.x, m.com[1] - fl.y) < math.hypot(m.com[0] - fr.x, m.com[1] - fr.y)
+        tel.phase = "shift"
+        tel.step_time = 0.0
+        tel.stance = "l" if near_l else "r"
+        tel.plan = plan
+        self.stopping = True
+        self.last_step_len = 0.0
+        self.plan_steps = self._plan_footsteps(tel.stance, plan)
+        self._first_len = 0.0
+        f0 = self.plan_steps[0]
+        self._nominal_next = (f0.x, f0.y)
+        self.swing_target = Foot(f0.x, f0.y, f0.yaw, f0.roll)
+        # constant centre of pressure that brings the capture point where the closing step needs it
+        xi_req = self._xi_start(plan)
+        e = math.exp(self.omega * SHIFT_S)
+        zs = [(xi_req[i] - self.xi_r[i] * e) / (1.0 - e) for i in (0, 1)]
+        self.shift_zmp = self._clip_to_support((zs[0], zs[1]))
+
     def _stand_drop(self) -> float:
         """How much lower the pelvis stands than ``z_pelvis`` on the planted feet (STAND_REACH_*): enough that each
         leg keeps the reach it has in the starting stance, with the pelvis STAND_FB_MAX_M off its centre."""
@@ -1800,6 +1860,9 @@ class WalkController:
         reach, m0 = STAND_REACH * self.leg, STAND_FB_MAX_M
         # each ankle from its hip, horizontally (the pelvis between the feet, moved by the standing feedback)
         d = math.hypot(0.5 * stagger, max(0.0, 0.5 * width - self.half_width) + m0)
+        if self._tidy and self.tel.phase == "shift":
+            # shifting onto one foot to close a wide stance (TIDY_*): the other leg reaches from over that foot
+            d = math.hypot(stagger, max(0.0, width - 2.0 * self.half_width) + m0)
         if d <= m0:
             return 0.0  # the starting stance, or narrower
         return math.sqrt(reach * reach - m0 * m0) - math.sqrt(max(0.0, reach * reach - d * d))

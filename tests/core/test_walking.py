@@ -633,9 +633,7 @@ def test_a_step_hurried_on_the_spot_holds_the_turn():
         Command,
     )
 
-    sim = Simulation(parse_scenario({"version": 1, "walker": {"speed_mps": 1.0}, "max_time_s": 0.1}))
-    ctl = sim.controller
-    m = sim._measure()
+    ctl, m = _controller_standing()
     turn = Command(speed_mps=0.0, yaw_rate_rps=1.2)
     ctl.cmd = turn
     assert ctl._on_spot()
@@ -659,6 +657,12 @@ def test_a_step_hurried_on_the_spot_holds_the_turn():
     # walking on ends the hold at once
     ctl.update(m, Command(speed_mps=SPOT_HOLD_CANCEL_MPS + 0.05, yaw_rate_rps=1.2), 0.012)
     assert ctl.cmd.yaw_rate_rps == 1.2 and ctl._spot_hold_until < m.t
+
+
+def _controller_standing():
+    """The default walker's controller and its measured state, standing at the start (for calling its parts)."""
+    sim = Simulation(parse_scenario({"version": 1, "walker": {"speed_mps": 1.0}, "max_time_s": 0.1}))
+    return sim.controller, sim._measure()
 
 
 def _survives_pushes_on_route(
@@ -709,9 +713,7 @@ def test_steps_hurry_when_the_body_runs_ahead_of_the_plan_or_behind_the_heel_wal
         Command,
     )
 
-    sim = Simulation(parse_scenario({"version": 1, "walker": {"speed_mps": 1.0}, "max_time_s": 0.1}))
-    ctl = sim.controller
-    m = sim._measure()
+    ctl, m = _controller_standing()
     ctl.cmd = Command(speed_mps=1.0)
     ctl.speed = ctl._want_mps = 1.0
     xi = ctl._xi_measured(m)

@@ -755,6 +755,11 @@ class WalkController:
         self._roll_prev: tuple[str, float, float] | None = None  # swing side, its hip roll from the IK, time
 
     # ------------------------------------------------------------------------------------------------
+    def _feet_heading(self) -> float:
+        """The planted feet's mean heading (rad): the frame of their support, their width and their stagger."""
+        fl, fr = self.feet["l"], self.feet["r"]
+        return fr.yaw + 0.5 * wrap(fl.yaw - fr.yaw)
+
     def _feet_centre(self) -> tuple[float, float]:
         a, b = self.feet["l"].cop(), self.feet["r"].cop()
         return 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])
@@ -1015,23 +1020,10 @@ class WalkController:
                 self._start_tidy(m, plan)
                 zmp = self.shift_zmp
             elif (want > 0.0 or turning) and m.t > 0.3:
-                tel.phase = "shift"
-                tel.step_time = 0.0
                 # the first step is the inner foot's when turning on the spot (it opens), else the left's
-                tel.stance = "l" if want == 0.0 and cmd.yaw_rate_rps < -0.05 else "r"
-                tel.plan = plan
-                self.stopping = False
-                self.last_step_len = 0.0
-                self.plan_steps = self._plan_footsteps(tel.stance, plan)
-                self._first_len = self._advance_of(self.plan_steps[0], tel.stance)
-                self._nominal_next = (self.plan_steps[0].x, self.plan_steps[0].y)
-                f0 = self.plan_steps[0]
-                self.swing_target = Foot(f0.x, f0.y, f0.yaw, f0.roll)
-                # constant centre of pressure that brings the capture point where step 0 needs it
-                xi_req = self._xi_start(plan)
-                e = math.exp(self.omega * SHIFT_S)
-                zs = [(xi_req[i] - self.xi_r[i] * e) / (1.0 - e) for i in (0, 1)]
-                self.shift_zmp = self._clip_to_support(tuple(zs))
+                self._begin_shift(
+                    "l" if want == 0.0 and cmd.yaw_rate_rps < -0.05 else "r", plan, closing=False
+                )
                 zmp = self.shift_zmp
         elif tel.phase == "shift":
             tel.step_time += dt
@@ -1124,7 +1116,7 @@ class WalkController:
         on that side steps out to it (the swing foot never crosses the stance foot's line: the nearer foot standing
         left only a step inwards); else the foot nearer ``xi``, and the other steps (forwards or back)."""
         fl, fr = self.feet["l"], self.feet["r"]
-        yaw = fr.yaw + 0.5 * wrap(fl.yaw - fr.yaw)
+        yaw = self._feet_heading()
         s, c = math.sin(yaw), math.cos(yaw)
         lat_l, lat_r, lat_xi = (-s * p[0] + c * p[1] for p in ((fl.x, fl.y), (fr.x, fr.y), xi))
         if lat_l > lat_r:  # the left foot is on the left, as it should be
@@ -1155,7 +1147,7 @@ class WalkController:
     def _support_box(self, p: tuple[float, float]) -> tuple[tuple[float, float], float]:
         """``p`` clipped to the support of both soles, and how far inside it ``p`` lies (negative: outside)."""
         fl, fr = self.feet["l"], self.feet["r"]
-        yaw = fr.yaw + 0.5 * wrap(fl.yaw - fr.yaw)
+        yaw = self._feet_heading()
         c, s = math.cos(yaw), math.sin(yaw)
         ox, oy = 0.5 * (fl.x + fr.x), 0.5 * (fl.y + fr.y)
         back, front, half = self._cop_box
@@ -1818,7 +1810,7 @@ class WalkController:
         if math.hypot(m.com_vel[0], m.com_vel[1]) >= TIDY_SPEED_MPS:
             return False
         fl, fr = self.feet["l"], self.feet["r"]
-        yaw = fr.yaw + 0.5 * wrap(fl.yaw - fr.yaw)
+        yaw = self._feet_heading()
         across = abs(-math.sin(yaw) * (fl.x - fr.x) + math.cos(yaw) * (fl.y - fr.y))
         if across <= TIDY_WIDTH_HW * 2.0 * self.half_width:
             return False
@@ -1827,33 +1819,37 @@ class WalkController:
     def _start_tidy(self, m: Measured, plan: StepPlan) -> None:
         """The closing step from a wide stance (TIDY_*): the weight shifts onto the foot nearer the centre of mass,
         as at the walk's start, and the other foot steps in beside it (a stop's closing step)."""
-        tel = self.tel
         self._tidied_at = self.stopped_at
-        self._tidy = True
         fl, fr = self.feet["l"], self.feet["r"]
         near_l = math.hypot(m.com[0] - fl.x, m.com[1] - fl.y) < math.hypot(m.com[0] - fr.x, m.com[1] - fr.y)
+        self._begin_shift("l" if near_l else "r", plan, closing=True)
+
+    def _begin_shift(self, stance: str, plan: StepPlan, closing: bool) -> None:
+        """From standing into the weight shift onto ``stance`` (SHIFT_S) before the other foot's first step: the
+        walk's (``closing`` False) or a stop's closing step (True, closing a wide stance: TIDY_*)."""
+        tel = self.tel
         tel.phase = "shift"
         tel.step_time = 0.0
-        tel.stance = "l" if near_l else "r"
+        tel.stance = stance
         tel.plan = plan
-        self.stopping = True
+        self.stopping = self._tidy = closing
         self.last_step_len = 0.0
-        self.plan_steps = self._plan_footsteps(tel.stance, plan)
-        self._first_len = 0.0
+        self.plan_steps = self._plan_footsteps(stance, plan)
         f0 = self.plan_steps[0]
+        self._first_len = 0.0 if closing else self._advance_of(f0, stance)
         self._nominal_next = (f0.x, f0.y)
         self.swing_target = Foot(f0.x, f0.y, f0.yaw, f0.roll)
-        # constant centre of pressure that brings the capture point where the closing step needs it
+        # constant centre of pressure that brings the capture point where step 0 needs it
         xi_req = self._xi_start(plan)
         e = math.exp(self.omega * SHIFT_S)
         zs = [(xi_req[i] - self.xi_r[i] * e) / (1.0 - e) for i in (0, 1)]
         self.shift_zmp = self._clip_to_support((zs[0], zs[1]))
 
     def _stand_drop(self) -> float:
-        """How much lower the pelvis stands than ``z_pelvis`` on the planted feet (STAND_REACH_*): enough that each
+        """How much lower the pelvis stands than ``z_pelvis`` on the planted feet (STAND_REACH): enough that each
         leg keeps the reach it has in the starting stance, with the pelvis STAND_FB_MAX_M off its centre."""
         fl, fr = self.feet["l"], self.feet["r"]
-        yaw = fr.yaw + 0.5 * wrap(fl.yaw - fr.yaw)
+        yaw = self._feet_heading()
         c, s = math.cos(yaw), math.sin(yaw)
         dx, dy = fl.x - fr.x, fl.y - fr.y
         stagger, width = abs(c * dx + s * dy), abs(-s * dx + c * dy)

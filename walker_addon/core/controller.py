@@ -760,6 +760,14 @@ class WalkController:
         fl, fr = self.feet["l"], self.feet["r"]
         return fr.yaw + 0.5 * wrap(fl.yaw - fr.yaw)
 
+    def _feet_spread(self) -> tuple[float, float]:
+        """How far apart the planted ankles are along the feet's mean heading (stagger) and across it (width), m."""
+        fl, fr = self.feet["l"], self.feet["r"]
+        yaw = self._feet_heading()
+        c, s = math.cos(yaw), math.sin(yaw)
+        dx, dy = fl.x - fr.x, fl.y - fr.y
+        return abs(c * dx + s * dy), abs(-s * dx + c * dy)
+
     def _feet_centre(self) -> tuple[float, float]:
         a, b = self.feet["l"].cop(), self.feet["r"].cop()
         return 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])
@@ -1809,10 +1817,7 @@ class WalkController:
             return False
         if math.hypot(m.com_vel[0], m.com_vel[1]) >= TIDY_SPEED_MPS:
             return False
-        fl, fr = self.feet["l"], self.feet["r"]
-        yaw = self._feet_heading()
-        across = abs(-math.sin(yaw) * (fl.x - fr.x) + math.cos(yaw) * (fl.y - fr.y))
-        if across <= TIDY_WIDTH_HW * 2.0 * self.half_width:
+        if self._feet_spread()[1] <= TIDY_WIDTH_HW * 2.0 * self.half_width:
             return False
         return self._inside_support(self._xi_measured(m)) > STAND_XI_INSIDE_M
 
@@ -1848,11 +1853,7 @@ class WalkController:
     def _stand_drop(self) -> float:
         """How much lower the pelvis stands than ``z_pelvis`` on the planted feet (STAND_REACH): enough that each
         leg keeps the reach it has in the starting stance, with the pelvis STAND_FB_MAX_M off its centre."""
-        fl, fr = self.feet["l"], self.feet["r"]
-        yaw = self._feet_heading()
-        c, s = math.cos(yaw), math.sin(yaw)
-        dx, dy = fl.x - fr.x, fl.y - fr.y
-        stagger, width = abs(c * dx + s * dy), abs(-s * dx + c * dy)
+        stagger, width = self._feet_spread()
         reach, m0 = STAND_REACH * self.leg, STAND_FB_MAX_M
         # each ankle from its hip, horizontally (the pelvis between the feet, moved by the standing feedback)
         d = math.hypot(0.5 * stagger, max(0.0, 0.5 * width - self.half_width) + m0)

@@ -337,19 +337,78 @@ def test_stands_as_soon_as_the_capture_point_is_inside_the_feet(draw):
     assert s["sim_time_s"] - s["time_to_goal_s"] < 8.0
 
 
-@pytest.mark.parametrize("draw", [135, 161])
+@pytest.mark.parametrize("draw", [135, 161, 11, 81, 530])
 def test_a_wide_stance_at_the_goal_is_closed(draw):
-    """`benchmarks.stop_survey` draws 135 (a 1.66 m, 54 kg man with a long stride) and 161 arrive at their goals swaying, catch the sway
-    with a wide closing step and stood 2.6 and 2.9 hip widths apart at rest: the walk's last pose. Standing still
-    with the feet that wide, the walker now shifts its weight onto one foot and steps the other in beside it
-    (controller.TIDY_*): at rest 1.25 and 1.3 hip widths apart, 7.0 and 3.9 s after reaching the goal."""
+    """`benchmarks.stop_survey` draws 135 (a 1.66 m, 54 kg man with a long stride), 161, 11, 81 and 530 arrive at their
+    goals swaying, catch the sway with a wide closing step and stood 2.6-2.9 hip widths apart at rest: the walk's last
+    pose. Standing still with the feet that wide, the walker shifts its weight onto one foot and steps the other in
+    beside it (controller.TIDY_*). With the weight shift of session 28 walks 11 and 81 still stood 2.1 and 1.75 hip
+    widths apart (the body tipped out over the kept foot and the closing foot landed short) and 530 fell; now all five
+    stand 0.6-1.4 hip widths apart, 4.8-5.3 s after reaching the goal."""
     from benchmarks.stop_survey import stance_width, stop_scenario
 
     sim = Simulation(parse_scenario(stop_scenario(draw)))
     s = sim.run().summary
     assert s["status"] == "reached" and s["message"].endswith("and stopped"), s["message"]
     assert stance_width(sim.controller) < 1.6
-    assert s["sim_time_s"] - s["time_to_goal_s"] < 8.0
+    assert s["sim_time_s"] - s["time_to_goal_s"] < 6.5
+
+
+def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
+    """Stop draw 11 (a 1.77 m, 97.5 kg woman) stands 2.6 hip widths apart. The weight shift before the closing step
+    used to drive the capture point onto the kept foot with a constant centre of pressure: the body left it at 0.28 m/s
+    and tipped out over that foot. The shift now moves the centre of mass along a minimum-jerk path that arrives at rest
+    (controller.TIDY_SHIFT_S), and starts only once the body has been still on both feet (TIDY_SETTLE_S); the kept
+    knee bends no further than TIDY_KNEE_MAX meanwhile."""
+    from benchmarks.stop_survey import stop_scenario
+    from walker_addon.core import controller as ctl_mod
+
+    sim = Simulation(parse_scenario(stop_scenario(11)))
+    ctl = sim.controller
+    update = ctl.update
+    seen: dict[str, list[float]] = {"start": [], "end": [], "knee": []}
+
+    def recorded(m, cmd, dt):
+        before = (ctl.tel.phase, ctl._tidy)
+        q = update(m, cmd, dt)
+        speed = math.hypot(m.com_vel[0], m.com_vel[1])
+        if before[0] == "stand" and ctl.tel.phase == "shift" and ctl._tidy:
+            seen["start"].append(speed)
+        if before == ("shift", True):
+            seen["knee"].append(q[f"knee_{ctl.tel.stance}"])
+            if ctl.tel.phase == "walk":
+                seen["end"].append(speed)
+        return q
+
+    ctl.update = recorded
+    s = sim.run().summary
+    assert s["status"] == "reached", s["message"]
+    assert len(seen["start"]) == 1 and len(seen["end"]) == 1
+    assert seen["start"][0] < ctl_mod.TIDY_SPEED_MPS
+    assert seen["end"][0] < 0.1
+    assert max(seen["knee"]) < ctl_mod.TIDY_KNEE_MAX + math.radians(3.0)
+
+
+@pytest.mark.parametrize("height", [1.4, 2.1])
+def test_only_a_stance_in_the_closing_steps_range_waits_for_it(height):
+    """The walk at its goal ends half a second after the walker stands still, but not while a closing step is still to
+    come (controller.WalkController.tidy_pending): standing after a stop with the feet 1.6-3 hip widths apart
+    (controller.TIDY_WIDTH_HW, TIDY_MAX_HW), not yet closed in this stop."""
+    doc = {"version": 1, "walker": {"height_m": height}, "start": {"heading_deg": 40.0}, "max_time_s": 1.0}
+    c = Simulation(parse_scenario(doc)).controller
+    assert not c.tidy_pending  # standing at the start: no stop yet
+    c.stopped_at = 5.0
+    assert not c.tidy_pending  # the starting stance
+    fl = c.feet["l"]
+    w = 2.0 * c.half_width
+    for extra, pending in ((0.5, False), (1.2, True), (1.9, True), (2.2, False)):
+        c.feet["l"] = Foot(
+            fl.x - extra * w * math.sin(fl.yaw), fl.y + extra * w * math.cos(fl.yaw), fl.yaw, fl.roll
+        )
+        assert c.tidy_pending is pending, extra
+    c.feet["l"] = Foot(fl.x - 1.2 * w * math.sin(fl.yaw), fl.y + 1.2 * w * math.cos(fl.yaw), fl.yaw, fl.roll)
+    c._tidied_at = c.stopped_at
+    assert not c.tidy_pending  # closed once in this stop
 
 
 @pytest.mark.parametrize("height", [1.4, 2.1])

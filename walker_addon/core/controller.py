@@ -245,8 +245,30 @@ STAND_DROP_RATE = 0.1  # m/s
 # 2.87 -> 2.13 hip widths, 5 -> 2 walks over 1.6 (walks 109, 135 and 161 from 2.05-2.87 to 1.25-1.57; 81 2.83 -> 1.75,
 # 11 2.63 -> 2.13: the closing step lands where the stepping strategy puts it), nothing fell; the longest walk from the
 # goal to rest 2.90 -> 7.02 s (the closing step comes once the body is nearly at rest).
+# Session 29: that weight shift left the body moving at 0.3-0.4 m/s with its centre of mass 0.1 m short of the kept foot
+# (a constant centre of pressure drives the capture point there, the centre of mass lags it), and the closing step's
+# single support could not stop it: the body tipped out over the kept foot, the closing foot landed 0.4-0.7 hip widths
+# from it and the walker caught itself with another wide step (walk 81 side-stepped for 7 s; stop draws 212, 251 and
+# 530 fell). Now:
+# - the closing step waits until the body has been slower than TIDY_SPEED_MPS on both feet for TIDY_SETTLE_S (a
+#   walker rocking from foot to foot on a wide stance stood still for a tick at the top of each sway, and the shift
+#   started from there); the walk does not end while it waits (`tidy_pending`);
+# - the shift takes TIDY_SHIFT_S and moves the pattern's centre of mass along a minimum-jerk path, so that it arrives
+#   at rest, TIDY_INSET_M short of the capture point the closing step starts from (towards the other foot); the
+#   standing feedback (STAND_FB_*) follows the moving pattern meanwhile;
+# - the pelvis goes down only half as far as the other leg's reach from over the kept foot would need, and no further
+#   once the kept knee bends past TIDY_KNEE_MAX or its ankle past TIDY_ANKLE_MAX (near its 25 deg stop): squatting on
+#   one leg, walks 251 and pushed random 67 rolled back off their heels;
+# - a stance wider than TIDY_MAX_HW hip widths is left as it is (from 3.2-3.5 the shift fell: pushed random 50, 67).
 TIDY_WIDTH_HW = 1.6
+TIDY_MAX_HW = 3.0
 TIDY_SPEED_MPS = 0.1
+TIDY_SETTLE_S = 0.3
+TIDY_SHIFT_S = 1.0
+TIDY_SHIFT_FB = 2.0  # the pattern's own capture point led back to the path's
+TIDY_INSET_M = 0.03
+TIDY_KNEE_MAX = math.radians(40.0)
+TIDY_ANKLE_MAX = math.radians(22.0)
 DIP_SCALE = 0.614  # share of the reach-limited pelvis dip taken in double support (brisk walking: FAST_*)
 # ... and below brisk walking (fading out as FAST_* fade in), a deeper dip: the legs more bent as the weight passes
 # from one to the other. Measured against 0.614 there (60 s walks): the 1.4 m character at 1.0-1.25 m/s (seeds 0-23
@@ -723,6 +745,11 @@ class WalkController:
         # closing a wide stance (TIDY_*): from its weight shift to its closing step's landing
         self._tidy = False
         self._tidied_at: float | None = None  # the stop (stopped_at) whose stance was closed
+        self._calm_since = 0.0  # s: standing, slow on both feet since then (TIDY_SETTLE_S)
+        self._tidy_path = ((0.0, 0.0), (0.0, 0.0))  # the wide stance's weight shift: from, to (_tidy_zmp)
+        self._tidy_low = (
+            False  # that shift: the kept leg bent as far as it may be (TIDY_KNEE_MAX, TIDY_ANKLE_MAX)
+        )
         self._drop_now = 0.0  # m: the pelvis this much lower, standing (STAND_REACH, STAND_DROP_RATE)
         self._spot_held = False  # this turn on the spot has been held (SPOT_HOLD_*): its steps are not slowed
         self.last_step_len = 0.0
@@ -1035,8 +1062,8 @@ class WalkController:
                 zmp = self.shift_zmp
         elif tel.phase == "shift":
             tel.step_time += dt
-            zmp = self.shift_zmp
-            if tel.step_time >= SHIFT_S:
+            zmp = self._tidy_zmp(tel.step_time) if self._tidy else self.shift_zmp
+            if tel.step_time >= (TIDY_SHIFT_S if self._tidy else SHIFT_S):
                 tel.phase = "walk"
                 tel.step_time = 0.0
                 tel.step_index = 0
@@ -1087,7 +1114,9 @@ class WalkController:
         mass's offset from it and its velocity, at most STAND_FB_MAX_M."""
         out = []
         for i in (0, 1):
-            c = -STAND_FB_KP * (m.com[i] - self.x_r[i]) - STAND_FB_KD_S * m.com_vel[i]
+            # against the velocity beyond the pattern's own (moving only in a wide stance's weight shift: TIDY_*)
+            v_r = self.omega * (self.xi_r[i] - self.x_r[i]) if self._tidy else 0.0
+            c = -STAND_FB_KP * (m.com[i] - self.x_r[i]) - STAND_FB_KD_S * (m.com_vel[i] - v_r)
             out.append(max(-STAND_FB_MAX_M, min(STAND_FB_MAX_M, c)))
         return out[0], out[1]
 
@@ -1546,9 +1575,10 @@ class WalkController:
         pz = self._pelvis_height(sp, poses)
         off = self.com_offset or (0.0, 0.0)
         tx, ty = self.x_r
-        if self.tel.phase == "stand" and self.stopped_at is not None:
-            # standing after a stop: the planned centre of mass leads the measured one back to the reference
-            # (STAND_FB_*); without it a drift the last step left went on until the walker stepped, and fell
+        if (self.tel.phase == "stand" and self.stopped_at is not None) or self._tidy:
+            # standing after a stop, or shifting onto one foot to close a wide stance (TIDY_*): the planned centre of
+            # mass leads the measured one back to the reference (STAND_FB_*); without it a drift the last step left
+            # went on until the walker stepped, and fell
             c0, c1 = self._stand_correction(m)
             tx, ty = tx + c0, ty + c1
         px, py = tx - off[0], ty - off[1]
@@ -1560,6 +1590,9 @@ class WalkController:
                 py += ty - cy
                 q = self._pose(px, py, pz, R, poses)
         self._last_pelvis = (px, py, pz)
+        if self._tidy:
+            st = self.tel.stance
+            self._tidy_low = q[f"knee_{st}"] > TIDY_KNEE_MAX or q[f"ankle_{st}_pitch"] > TIDY_ANKLE_MAX
         return q
 
     def _walk_targets(self, m: Measured, sp: StepPlan, poses, swing_u: float | None) -> dict[str, float]:
@@ -1810,14 +1843,23 @@ class WalkController:
         pitch = lpitch * max(0.0, 1.0 - u / 0.45)
         return (x, y, z, yaw, pitch)
 
+    @property
+    def tidy_pending(self) -> bool:
+        """Standing after a stop, not yet tidied, with the feet TIDY_WIDTH_HW to TIDY_MAX_HW hip widths apart: a
+        closing step is still to come (TIDY_*)."""
+        if self.tel.phase != "stand" or self.stopped_at is None or self._tidied_at == self.stopped_at:
+            return False
+        return TIDY_WIDTH_HW < self._feet_spread()[1] / (2.0 * self.half_width) < TIDY_MAX_HW
+
     def _tidy_due(self, m: Measured) -> bool:
-        """Standing after a stop, not yet tidied, with the feet more than TIDY_WIDTH_HW hip widths apart, the body
-        slower than TIDY_SPEED_MPS and its capture point inside the feet: time for the closing step (TIDY_*)."""
-        if self.stopped_at is None or self._tidied_at == self.stopped_at:
+        """A closing step to come (``tidy_pending``), the body slower than TIDY_SPEED_MPS on both feet for
+        TIDY_SETTLE_S and its capture point inside the feet: time for it (TIDY_*)."""
+        if math.hypot(m.com_vel[0], m.com_vel[1]) >= TIDY_SPEED_MPS or not (
+            m.contact["l"] and m.contact["r"]
+        ):
+            self._calm_since = m.t  # still moving, or rocking from foot to foot
             return False
-        if math.hypot(m.com_vel[0], m.com_vel[1]) >= TIDY_SPEED_MPS:
-            return False
-        if self._feet_spread()[1] <= TIDY_WIDTH_HW * 2.0 * self.half_width:
+        if not self.tidy_pending or m.t - max(self._calm_since, self.stopped_at) < TIDY_SETTLE_S:
             return False
         return self._inside_support(self._xi_measured(m)) > STAND_XI_INSIDE_M
 
@@ -1844,11 +1886,39 @@ class WalkController:
         self._first_len = 0.0 if closing else self._advance_of(f0, stance)
         self._nominal_next = (f0.x, f0.y)
         self.swing_target = Foot(f0.x, f0.y, f0.yaw, f0.roll)
-        # constant centre of pressure that brings the capture point where step 0 needs it
-        xi_req = self._xi_start(plan)
+        xi_req = self._xi_start(plan)  # the capture point step 0 needs
+        if closing:
+            # the pattern's centre of mass on a path (_tidy_zmp) to TIDY_INSET_M short of that, towards the other foot
+            st, o = self.feet[stance], self.feet[other(stance)]
+            d = max(1e-6, math.hypot(o.x - st.x, o.y - st.y))
+            end = (xi_req[0] + TIDY_INSET_M * (o.x - st.x) / d, xi_req[1] + TIDY_INSET_M * (o.y - st.y) / d)
+            self._tidy_path = ((self.x_r[0], self.x_r[1]), self._clip_to_support(end))
+            self._tidy_low = False
+            self.shift_zmp = self._tidy_zmp(0.0)
+            return
+        # constant centre of pressure that brings the capture point there
         e = math.exp(self.omega * SHIFT_S)
         zs = [(xi_req[i] - self.xi_r[i] * e) / (1.0 - e) for i in (0, 1)]
         self.shift_zmp = self._clip_to_support((zs[0], zs[1]))
+
+    def _tidy_zmp(self, t: float) -> tuple[float, float]:
+        """The pattern's centre of pressure ``t`` into a wide stance's weight shift (TIDY_*): its centre of mass goes
+        along ``_tidy_path`` on a minimum-jerk curve over TIDY_SHIFT_S, arriving at rest."""
+        (a, b), w = self._tidy_path, self.omega
+        T = TIDY_SHIFT_S
+        u = min(1.0, max(0.0, t / T))
+        s, sd, sdd = (
+            min_jerk(u),
+            30.0 * u * u * (1.0 - u) ** 2 / T,
+            60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (T * T),
+        )
+        out = []
+        for i in (0, 1):
+            d = b[i] - a[i]
+            c, cd, cdd = a[i] + d * s, d * sd, d * sdd
+            # the pendulum's centre of pressure for that path, plus feedback on the pattern's own capture point
+            out.append(c - cdd / (w * w) + TIDY_SHIFT_FB * (self.xi_r[i] - (c + cd / w)))
+        return self._clip_to_support((out[0], out[1]))
 
     def _stand_drop(self) -> float:
         """How much lower the pelvis stands than ``z_pelvis`` on the planted feet (STAND_REACH): enough that each
@@ -1858,8 +1928,9 @@ class WalkController:
         # each ankle from its hip, horizontally (the pelvis between the feet, moved by the standing feedback)
         d = math.hypot(0.5 * stagger, max(0.0, 0.5 * width - self.half_width) + m0)
         if self._tidy and self.tel.phase == "shift":
-            # shifting onto one foot to close a wide stance (TIDY_*): the other leg reaches from over that foot
-            d = math.hypot(stagger, max(0.0, width - 2.0 * self.half_width) + m0)
+            # shifting onto one foot to close a wide stance (TIDY_*): half way to the other leg's reach from over
+            # that foot (the shift's end, TIDY_INSET_M short of it)
+            d = 0.5 * (d + math.hypot(stagger, max(0.0, width - 2.0 * self.half_width - TIDY_INSET_M) + m0))
         if d <= m0:
             return 0.0  # the starting stance, or narrower
         return math.sqrt(reach * reach - m0 * m0) - math.sqrt(max(0.0, reach * reach - d * d))
@@ -1872,7 +1943,10 @@ class WalkController:
         if tel.phase != "walk":
             # lowered from where the walk left it at STAND_DROP_RATE at most
             step = STAND_DROP_RATE * self._tick_s
-            self._drop_now += max(-step, min(step, self._stand_drop() - self._drop_now))
+            want = self._stand_drop()
+            if self._tidy and self._tidy_low:
+                want = min(want, self._drop_now - step)  # the kept leg bent as far as it may be: up again
+            self._drop_now += max(-step, min(step, want - self._drop_now))
             return top - self._drop_now
         self._drop_now = 0.0
         # the step really being taken: the stance foot to where the swing foot is going (and the one just

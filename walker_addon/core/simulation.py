@@ -430,6 +430,7 @@ class Simulation:
         t = self.step * self.dt
         still = (
             self.controller.tel.phase == "stand"
+            and not self.controller.tidy_pending
             and math.hypot(self._com_vel[0], self._com_vel[1]) < STILL_SPEED_MPS
         )
         if not still:

@@ -392,7 +392,7 @@ def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
 @pytest.mark.parametrize("height", [1.4, 2.1])
 def test_only_a_stance_in_the_closing_steps_range_waits_for_it(height):
     """The walk at its goal ends half a second after the walker stands still, but not while a closing step is still to
-    come (controller.WalkController.tidy_pending): standing after a stop with the feet 1.6-3 hip widths apart
+    come (controller.WalkController.tidy_pending): standing after a stop with the feet 1.6-2.9 hip widths apart
     (controller.TIDY_WIDTH_HW, TIDY_MAX_HW), not yet closed in this stop."""
     doc = {"version": 1, "walker": {"height_m": height}, "start": {"heading_deg": 40.0}, "max_time_s": 1.0}
     c = Simulation(parse_scenario(doc)).controller
@@ -401,7 +401,7 @@ def test_only_a_stance_in_the_closing_steps_range_waits_for_it(height):
     assert not c.tidy_pending  # the starting stance
     fl = c.feet["l"]
     w = 2.0 * c.half_width
-    for extra, pending in ((0.5, False), (1.2, True), (1.9, True), (2.2, False)):
+    for extra, pending in ((0.5, False), (1.2, True), (1.8, True), (2.2, False)):
         c.feet["l"] = Foot(
             fl.x - extra * w * math.sin(fl.yaw), fl.y + extra * w * math.cos(fl.yaw), fl.yaw, fl.roll
         )

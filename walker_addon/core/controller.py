@@ -259,9 +259,10 @@ STAND_DROP_RATE = 0.1  # m/s
 # - the pelvis goes down only half as far as the other leg's reach from over the kept foot would need, and no further
 #   once the kept knee bends past TIDY_KNEE_MAX or its ankle past TIDY_ANKLE_MAX (near its 25 deg stop): squatting on
 #   one leg, walks 251 and pushed random 67 rolled back off their heels;
-# - a stance wider than TIDY_MAX_HW hip widths is left as it is (from 3.2-3.5 the shift fell: pushed random 50, 67).
+# - a stance TIDY_MAX_HW hip widths or wider is left as it is (from 2.97-3.5 the shift fell: pushed random 50 and 67,
+#   and the 1.9 m, 90 kg man pushed with 200 N while standing).
 TIDY_WIDTH_HW = 1.6
-TIDY_MAX_HW = 3.0
+TIDY_MAX_HW = 2.9
 TIDY_SPEED_MPS = 0.1
 TIDY_SETTLE_S = 0.3
 TIDY_SHIFT_S = 1.0

@@ -748,9 +748,8 @@ class WalkController:
         self._tidied_at: float | None = None  # the stop (stopped_at) whose stance was closed
         self._calm_since = 0.0  # s: standing, slow on both feet since then (TIDY_SETTLE_S)
         self._tidy_path = ((0.0, 0.0), (0.0, 0.0))  # the wide stance's weight shift: from, to (_tidy_zmp)
-        self._tidy_low = (
-            False  # that shift: the kept leg bent as far as it may be (TIDY_KNEE_MAX, TIDY_ANKLE_MAX)
-        )
+        # that shift: the kept leg is bent as far as it may be (TIDY_KNEE_MAX, TIDY_ANKLE_MAX)
+        self._tidy_low = False
         self._drop_now = 0.0  # m: the pelvis this much lower, standing (STAND_REACH, STAND_DROP_RATE)
         self._spot_held = False  # this turn on the spot has been held (SPOT_HOLD_*): its steps are not slowed
         self.last_step_len = 0.0
@@ -1865,16 +1864,17 @@ class WalkController:
         return self._inside_support(self._xi_measured(m)) > STAND_XI_INSIDE_M
 
     def _start_tidy(self, m: Measured, plan: StepPlan) -> None:
-        """The closing step from a wide stance (TIDY_*): the weight shifts onto the foot nearer the centre of mass,
-        as at the walk's start, and the other foot steps in beside it (a stop's closing step)."""
+        """The closing step from a wide stance (TIDY_*): the weight shifts onto the foot nearer the centre of mass
+        (_tidy_zmp), and the other foot steps in beside it (a stop's closing step)."""
         self._tidied_at = self.stopped_at
         fl, fr = self.feet["l"], self.feet["r"]
         near_l = math.hypot(m.com[0] - fl.x, m.com[1] - fl.y) < math.hypot(m.com[0] - fr.x, m.com[1] - fr.y)
         self._begin_shift("l" if near_l else "r", plan, closing=True)
 
     def _begin_shift(self, stance: str, plan: StepPlan, closing: bool) -> None:
-        """From standing into the weight shift onto ``stance`` (SHIFT_S) before the other foot's first step: the
-        walk's (``closing`` False) or a stop's closing step (True, closing a wide stance: TIDY_*)."""
+        """From standing into the weight shift onto ``stance`` before the other foot's first step: the walk's
+        (``closing`` False; SHIFT_S, a constant centre of pressure) or a stop's closing step (True, closing a wide
+        stance: TIDY_SHIFT_S, _tidy_zmp)."""
         tel = self.tel
         tel.phase = "shift"
         tel.step_time = 0.0
@@ -1908,11 +1908,9 @@ class WalkController:
         (a, b), w = self._tidy_path, self.omega
         T = TIDY_SHIFT_S
         u = min(1.0, max(0.0, t / T))
-        s, sd, sdd = (
-            min_jerk(u),
-            30.0 * u * u * (1.0 - u) ** 2 / T,
-            60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (T * T),
-        )
+        s = min_jerk(u)  # the share of the way, and its first and second derivatives in time
+        sd = 30.0 * u * u * (1.0 - u) ** 2 / T
+        sdd = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (T * T)
         out = []
         for i in (0, 1):
             d = b[i] - a[i]

@@ -8,7 +8,8 @@ up to 170 deg either way (so most turn first), 40 s at most. A walk that reaches
 the walker stands still there (``simulation.STILL_*``), so the time from reaching the goal to the end of the walk is
 how long it takes to come to rest. Printed: how many fell, how many came to rest, and the median and longest time
 from reaching the goal to rest; how far apart the feet stand at rest, in hip widths (the walk's step width is 1), and
-the walks standing wider than 1.6; then every walk that did not come to rest, with its character.
+the walks standing wider than 1.6; the walks that closed a wide stance with a step (controller.TIDY_*); then every walk
+that did not come to rest, with its character.
 """
 
 from __future__ import annotations
@@ -47,7 +48,7 @@ def stance_width(controller: Any) -> float:
     return across / (2.0 * controller.half_width)
 
 
-def _run(i: int) -> tuple[int, str, float | None, float, dict]:
+def _run(i: int) -> tuple[int, str, float | None, float, dict, int]:
     from walker_addon.core.scenario import parse_scenario
     from walker_addon.core.simulation import Simulation
 
@@ -56,25 +57,30 @@ def _run(i: int) -> tuple[int, str, float | None, float, dict]:
     s = sim.run().summary
     rested = s["status"] == "reached" and s["message"].endswith("and stopped")
     rest = s["sim_time_s"] - s["time_to_goal_s"] if rested else None
-    return i, s["status"], rest, stance_width(sim.controller), doc["walker"]
+    return i, s["status"], rest, stance_width(sim.controller), doc["walker"], sim.controller.closing_steps
 
 
 def main() -> None:
     rows = survey(__doc__, _run, 100)
-    rests = [r for _, _, r, _, _ in rows if r is not None]
-    fell = sum(1 for _, status, _, _, _ in rows if status == "fell")
+    rests = [r for _, _, r, _, _, _ in rows if r is not None]
+    fell = sum(1 for _, status, _, _, _, _ in rows if status == "fell")
     line = f"{len(rows)} walks: fell {fell}, came to rest at the goal {len(rests)}"
     if rests:
         line += f"; from reaching the goal to rest: median {statistics.median(rests):.2f} s, longest {max(rests):.2f} s"
     print(line)
-    widths = [wd for _, _, r, wd, _ in rows if r is not None]
+    widths = [wd for _, _, r, wd, _, _ in rows if r is not None]
     if widths:
-        wide = [i for i, _, r, wd, _ in rows if r is not None and wd > WIDE_STANCE]
+        wide = [i for i, _, r, wd, _, _ in rows if r is not None and wd > WIDE_STANCE]
         print(
             f"feet apart at rest (hip widths): median {statistics.median(widths):.2f}, widest {max(widths):.2f}; "
             f"over {WIDE_STANCE:g}: {len(wide)} ({', '.join(map(str, wide)) or '-'})"
         )
-    for i, status, rest, _, w in rows:
+    closed = [(i, status) for i, status, _, _, _, n in rows if n]
+    print(
+        f"closed a wide stance with a step: {len(closed)} walks, of which fell {sum(s == 'fell' for _, s in closed)} "
+        f"({', '.join(str(i) for i, _ in closed) or '-'})"
+    )
+    for i, status, rest, _, w, _ in rows:
         if rest is None:
             print(f"  {i}: {status}, {w}")
 

@@ -351,6 +351,7 @@ def test_a_wide_stance_at_the_goal_is_closed(draw):
     s = sim.run().summary
     assert s["status"] == "reached" and s["message"].endswith("and stopped"), s["message"]
     assert stance_width(sim.controller) < 1.6
+    assert sim.controller.closing_steps == 1
     assert s["sim_time_s"] - s["time_to_goal_s"] < 6.5
 
 

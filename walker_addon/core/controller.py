@@ -746,6 +746,7 @@ class WalkController:
         # closing a wide stance (TIDY_*): from its weight shift to its closing step's landing
         self._tidy = False
         self._tidied_at: float | None = None  # the stop (stopped_at) whose stance was closed
+        self.closing_steps = 0  # how many closing steps from a wide stance (TIDY_*) the walk has taken
         self._calm_since = 0.0  # s: standing, slow on both feet since then (TIDY_SETTLE_S)
         self._tidy_path = ((0.0, 0.0), (0.0, 0.0))  # the wide stance's weight shift: from, to (_tidy_zmp)
         # that shift: the kept leg is bent as far as it may be (TIDY_KNEE_MAX, TIDY_ANKLE_MAX)
@@ -1867,6 +1868,7 @@ class WalkController:
         """The closing step from a wide stance (TIDY_*): the weight shifts onto the foot nearer the centre of mass
         (_tidy_zmp), and the other foot steps in beside it (a stop's closing step)."""
         self._tidied_at = self.stopped_at
+        self.closing_steps += 1
         fl, fr = self.feet["l"], self.feet["r"]
         near_l = math.hypot(m.com[0] - fl.x, m.com[1] - fl.y) < math.hypot(m.com[0] - fr.x, m.com[1] - fr.y)
         self._begin_shift("l" if near_l else "r", plan, closing=True)

@@ -390,6 +390,33 @@ def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
     assert max(seen["knee"]) < ctl_mod.TIDY_KNEE_MAX + math.radians(3.0)
 
 
+def test_a_staggered_wide_stance_shifts_onto_the_rear_foot():
+    """Stop draw 251 (a 1.49 m, 53 kg woman) stands 2.7 hip widths apart with her feet staggered by 0.25 m. Shifting
+    her weight onto the nearer, front foot to close the stance, her rear ankle reached its dorsiflexion stop and could
+    not push her over the front foot: she rolled back and fell. With the feet staggered by more than
+    controller.TIDY_STAGGER_M the weight now goes onto the rear foot, and the front foot steps back beside it."""
+    from benchmarks.stop_survey import stop_scenario
+
+    sim = Simulation(parse_scenario(stop_scenario(251)))
+    ctl = sim.controller
+    begin = ctl._begin_shift
+    kept: list[float] = []
+
+    def recorded(stance, plan, closing):
+        if closing:
+            other = ctl.feet["r" if stance == "l" else "l"]
+            st = ctl.feet[stance]
+            yaw = ctl._feet_heading()
+            kept.append(math.cos(yaw) * (st.x - other.x) + math.sin(yaw) * (st.y - other.y))
+        begin(stance, plan, closing)
+
+    ctl._begin_shift = recorded
+    s = sim.run().summary
+    assert s["status"] == "reached" and s["message"].endswith("and stopped"), s["message"]
+    assert kept and kept[0] < -0.15  # the kept foot is the rear one
+    assert ctl.closing_steps == 1
+
+
 @pytest.mark.parametrize("height", [1.4, 2.1])
 def test_only_a_stance_in_the_closing_steps_range_waits_for_it(height):
     """The walk at its goal ends half a second after the walker stands still, but not while a closing step is still to

@@ -260,11 +260,15 @@ STAND_DROP_RATE = 0.1  # m/s
 #   once the kept knee bends past TIDY_KNEE_MAX or its ankle past TIDY_ANKLE_MAX (near its 25 deg stop): squatting on
 #   one leg, walks 251 and pushed random 67 rolled back off their heels;
 # - a stance TIDY_MAX_HW hip widths or wider is left as it is (from 2.97-3.5 the shift fell: pushed random 50 and 67,
-#   and the 1.9 m, 90 kg man pushed with 200 N while standing).
+#   and the 1.9 m, 90 kg man pushed with 200 N while standing);
+# - with the feet staggered by more than TIDY_STAGGER_M the weight goes onto the rear foot, not the nearer one: shifting
+#   onto the front foot of a stance staggered by 0.25 m, the rear ankle was at its dorsiflexion stop and could not push
+#   the body over it, and walk 251 rolled back and fell (the front leg pushing back plantarflexes, far from its stop).
 TIDY_WIDTH_HW = 1.6
 TIDY_MAX_HW = 2.9
 TIDY_SPEED_MPS = 0.1
 TIDY_SETTLE_S = 0.3
+TIDY_STAGGER_M = 0.15
 TIDY_SHIFT_S = 1.0
 TIDY_SHIFT_FB = 2.0  # the pattern's own capture point led back to the path's
 TIDY_INSET_M = 0.03
@@ -789,12 +793,13 @@ class WalkController:
         return fr.yaw + 0.5 * wrap(fl.yaw - fr.yaw)
 
     def _feet_spread(self) -> tuple[float, float]:
-        """How far apart the planted ankles are along the feet's mean heading (stagger) and across it (width), m."""
+        """How far the left ankle is ahead of the right along the feet's mean heading (stagger, negative behind) and
+        how far apart the two are across it (width), m."""
         fl, fr = self.feet["l"], self.feet["r"]
         yaw = self._feet_heading()
         c, s = math.cos(yaw), math.sin(yaw)
         dx, dy = fl.x - fr.x, fl.y - fr.y
-        return abs(c * dx + s * dy), abs(-s * dx + c * dy)
+        return c * dx + s * dy, abs(-s * dx + c * dy)
 
     def _feet_centre(self) -> tuple[float, float]:
         a, b = self.feet["l"].cop(), self.feet["r"].cop()
@@ -1865,13 +1870,17 @@ class WalkController:
         return self._inside_support(self._xi_measured(m)) > STAND_XI_INSIDE_M
 
     def _start_tidy(self, m: Measured, plan: StepPlan) -> None:
-        """The closing step from a wide stance (TIDY_*): the weight shifts onto the foot nearer the centre of mass
-        (_tidy_zmp), and the other foot steps in beside it (a stop's closing step)."""
+        """The closing step from a wide stance (TIDY_*): the weight shifts onto the foot nearer the centre of mass, or
+        onto the rear foot of feet staggered by more than TIDY_STAGGER_M (_tidy_zmp), and the other foot steps in
+        beside it (a stop's closing step)."""
         self._tidied_at = self.stopped_at
         self.closing_steps += 1
         fl, fr = self.feet["l"], self.feet["r"]
-        near_l = math.hypot(m.com[0] - fl.x, m.com[1] - fl.y) < math.hypot(m.com[0] - fr.x, m.com[1] - fr.y)
-        self._begin_shift("l" if near_l else "r", plan, closing=True)
+        keep_l = math.hypot(m.com[0] - fl.x, m.com[1] - fl.y) < math.hypot(m.com[0] - fr.x, m.com[1] - fr.y)
+        l_ahead = self._feet_spread()[0]
+        if abs(l_ahead) > TIDY_STAGGER_M:
+            keep_l = l_ahead < 0.0
+        self._begin_shift("l" if keep_l else "r", plan, closing=True)
 
     def _begin_shift(self, stance: str, plan: StepPlan, closing: bool) -> None:
         """From standing into the weight shift onto ``stance`` before the other foot's first step: the walk's

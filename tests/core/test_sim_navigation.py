@@ -404,10 +404,8 @@ def test_a_staggered_wide_stance_shifts_onto_the_rear_foot():
 
     def recorded(stance, plan, closing):
         if closing:
-            other = ctl.feet["r" if stance == "l" else "l"]
-            st = ctl.feet[stance]
-            yaw = ctl._feet_heading()
-            kept.append(math.cos(yaw) * (st.x - other.x) + math.sin(yaw) * (st.y - other.y))
+            l_ahead = ctl._feet_spread()[0]
+            kept.append(l_ahead if stance == "l" else -l_ahead)  # the kept foot ahead of the other by
         begin(stance, plan, closing)
 
     ctl._begin_shift = recorded

@@ -115,12 +115,14 @@ def test_small_brisk_walker_slows_down_when_it_staggers(speed, mass, seed, monke
 
     Since the wide step hurries sooner walking straight below brisk walking (controller.HURRY_WIDE_M_STRAIGHT,
     session 24), neither walk staggers at all, nor do the 1.4 m men of 45 and 72 kg at 1.2 or 1.3 m/s in seeds 0-31
-    and 0-15: the cautions are walked here with the hurry as it was (monkeypatched), and the walks as they are now
-    must not stagger, fall or slow down either."""
+    and 0-15: the cautions are walked here with the hurry as it was (monkeypatched; and, since session 30, with the
+    swing foot's path as it was, controller.KEEP_OUT off), and the walks as they are now must not stagger, fall or
+    slow down either."""
     from walker_addon.core import controller
 
     for wide_m in (controller.HURRY_WIDE_M, controller.HURRY_WIDE_M_STRAIGHT):
         monkeypatch.setattr(controller, "HURRY_WIDE_M_STRAIGHT", wide_m)
+        monkeypatch.setattr(controller, "KEEP_OUT", wide_m != controller.HURRY_WIDE_M)
         sim = Simulation(_scenario(speed, 1.4, seed=seed, mass=mass))
         s = sim.run().summary
         assert s["status"] == "timeout" and not s["fell"], (wide_m, s["message"])

@@ -94,6 +94,23 @@ SOLE_GAP = 0.02  # m: the soles of a footstep and the stance foot are kept this 
 STEP_GROWTH = 0.3  # leg lengths: how much longer each step may be than the last, starting
 SWING_FORWARD_END = 0.934  # share of the swing by which the foot has come forwards
 EARLY_CONTACT_U = 0.902  # a swing foot that touches down after this share of the swing ends the step
+# The swing foot passes the stance leg, never through it (session 30). Body parts do not collide with each other in the
+# simulation, and the swing path (a straight line in plan view from lift-off to the footstep) took the swinging sole
+# through the stance ankle and shank wherever a step came close to the stance foot: in curves and round obstacles,
+# `benchmarks.nav_suite`'s scenarios had the swing sole up to 5.4 cm inside the stance shank, the ankles up to 5.1 cm
+# into each other, the shanks 3 cm, the soles 2.6 cm (16 of 40 scenarios past 1 cm), and the baked animation showed a
+# foot passing through the other ankle. Now each swing tick the foot's place is moved out sideways, towards its own
+# side of the stance foot, until seen from above its sole keeps SOLE_GAP from the stance sole and the stance shank's
+# radius plus KEEP_OUT_GAP from the stance shank's axis, leaning as the stance shin does up to KEEP_OUT_H above the
+# ankle (the landing itself is kept clear of the stance sole by _keep_feet_apart). The 40 scenarios: the deepest
+# overlap below the knee 5.4 -> 1.0 cm (the real foot lags its target; thighs and knees, soft tissue, overlap by up
+# to 2.8 cm either way). Not in a hurried step (a push: the step that catches the body keeps its line). Measured on
+# fresh draws (not those the gait was tuned on): `benchmarks.stop_survey --n 800 --first 800` fell 1 -> 2 (a 1.42 m,
+# 100 kg man), stood wider than 1.6 hip widths 7 -> 6; `benchmarks.random_scenarios --first 200 --n 400
+# --push-force 150` fell 7 -> 5; the navigation suite (7 seeds) 378/378, the turn survey no failure either way.
+KEEP_OUT = True
+KEEP_OUT_GAP = SOLE_GAP
+KEEP_OUT_H = 0.15
 STEP_MARGIN = 0.096  # m: footsteps land this much short of where the pendulum says
 STEP_GAIN_FWD = 0.758  # share of the predicted capture-point error taken up by the next step
 STEP_GAIN_LAT = 0.9
@@ -690,6 +707,9 @@ class WalkController:
         front = body.foot_length - body.heel_behind_ankle + 0.5 * SOLE_GAP
         half = 0.5 * body.foot_width + 0.5 * SOLE_GAP
         self._sole_box = (back, front, half, 0.5 * (front - back), math.hypot(0.5 * (front + back), half))
+        self._keep_r = body.shank.radius + KEEP_OUT_GAP  # KEEP_OUT: the stance ankle from the swing sole
+        self._shank_lean = 0.0  # m: how far ahead of its ankle the stance shank is at the swing foot's height
+        self._hurried = False
         # where the centre of pressure may go in a sole's frame: behind, ahead of the ankle and to each side
         self._cop_box = (
             body.heel_behind_ankle - SOLE_MARGIN,
@@ -995,6 +1015,7 @@ class WalkController:
         # ... and not while the body has been thrown off its path (a push: the step hurries), at once
         hurry = self._hurry(m) if tel.phase == "walk" else 0.0  # used by the step's clock below too
         hurried = hurry > 0.0
+        self._hurried = hurried
         self._push_calm_s = 0.0 if hurried else self._push_calm_s + dt
         push_want = ff_want if self._push_calm_s >= PUSH_CALM_S else 0.0
         self.push_now += max(-PUSH_DROP * dt, min(PUSH_RATE * dt, push_want - self.push_now))
@@ -1550,6 +1571,10 @@ class WalkController:
         if tel.phase == "walk":
             t_sw = T - Tds
             swing_u = (tel.step_time - DS_LIFT * Tds) / t_sw
+            if KEEP_OUT:
+                # the stance shank's lean: how far ahead of its ankle it is KEEP_OUT_H up
+                lean = m.joint_q[f"ankle_{st}_pitch"] + m.foot_pitch[st]
+                self._shank_lean = KEEP_OUT_H * math.tan(max(-0.7, min(0.7, lean)))
         # foot poses: planted (flat, or heel rising before toe-off) and swinging
         poses: dict[str, tuple[float, float, float, float, float]] = {}
         for s in "lr":
@@ -1847,7 +1872,55 @@ class WalkController:
         k = min_jerk(min(1.0, u / 0.8))
         yaw = lyaw + wrap(tgt.yaw - lyaw) * k
         pitch = lpitch * max(0.0, 1.0 - u / 0.45)
+        if KEEP_OUT and not self._hurried:
+            x, y = self._keep_out(sw, x, y, yaw)
         return (x, y, z, yaw, pitch)
+
+    def _keep_out(self, sw: str, x: float, y: float, yaw: float) -> tuple[float, float]:
+        """The swing foot's place moved out sideways (towards its own side of the stance foot) until, seen from
+        above, its sole keeps clear of the stance sole (SOLE_GAP) and of the stance shank (its radius plus
+        KEEP_OUT_GAP, along its lean up to the swing foot's height): the feet pass each other, never through."""
+        st = self.feet[other(sw)]
+        c, s = math.cos(st.yaw), math.sin(st.yaw)
+        dx, dy = x - st.x, y - st.y
+        fx, fy = c * dx + s * dy, -s * dx + c * dy
+        lean = self._shank_lean
+        reach = self._keep_r + 2.0 * self._sole_box[4] + abs(lean)
+        if fx * fx + fy * fy > reach * reach:
+            return x, y
+        side = 1.0 if sw == "l" else -1.0  # a left swing foot keeps to the left of a right stance foot
+        rel = yaw - st.yaw
+        cr, sr = math.cos(rel), math.sin(rel)
+        heel, toe, hw = (
+            self.b.heel_behind_ankle,
+            self.b.foot_length - self.b.heel_behind_ankle,
+            0.5 * self.b.foot_width,
+        )
+        need = self._keep_r
+        pts = (0.0, 0.5 * lean, lean)
+
+        def clear(ly: float) -> bool:
+            if self._soles_overlap(fx, ly, rel):
+                return False
+            for p in pts:
+                # a point of the stance shank (seen from above) in the swing sole's frame, its ankle at (fx, ly)
+                px, py = p - fx, -ly
+                qx, qy = cr * px + sr * py, -sr * px + cr * py
+                ex = max(-heel - qx, 0.0, qx - toe)
+                ey = max(abs(qy) - hw, 0.0)
+                if ex * ex + ey * ey < need * need:
+                    return False
+            return True
+
+        if clear(fy):
+            return x, y
+        lo = fy if side * fy > 0.0 else 0.0
+        hi = lo + side * (need + hw + toe + abs(lean))
+        for _ in range(12):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (lo, mid) if clear(mid) else (mid, hi)
+        fy = hi
+        return st.x + c * fx - s * fy, st.y + s * fx + c * fy
 
     @property
     def tidy_pending(self) -> bool:

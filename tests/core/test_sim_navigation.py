@@ -97,44 +97,21 @@ def _suite_walk(name: str, seed: int, height: float, mass: float, sex: str) -> d
     return simulate(parse_scenario(doc)).summary
 
 
-_BELOW_KNEE = ("shank", "ankle", "sole")
-
-
-def _legs_closest_m(res) -> float:
-    """The deepest the two legs' geoms below the knee come into each other over the recorded frames (m, negative:
-    overlapping). Body parts do not collide in the simulation, so only the controller keeps the feet apart."""
-    import mujoco
-    import numpy as np
-
-    model = res.model()
-    data = mujoco.MjData(model)
-    ids = {
-        s: [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{g}_{s}") for g in _BELOW_KNEE] for s in "lr"
-    }
-    ft = np.zeros(6)
-    worst = 1.0
-    for q in res.qpos:
-        data.qpos[:] = q
-        mujoco.mj_kinematics(model, data)
-        for a in ids["l"]:
-            for b in ids["r"]:
-                worst = min(worst, mujoco.mj_geomDistance(model, data, a, b, 0.05, ft))
-    return worst
-
-
 @pytest.mark.parametrize("name", ["single_6", "single_4"])
 def test_the_swing_foot_passes_the_stance_leg_not_through_it(name):
     """Round the suite's obstacles single_6 and single_4 (seed 0) steps come close to the stance foot. The swing path
     ran straight from lift-off to the footstep and took the swinging sole 5.4 and 2.8 cm into the stance shank (the
     ankles 5.1 cm into each other in single_6). The swing foot now moves out sideways round the stance sole and shank
     (controller.KEEP_OUT): below the knee the legs come no closer than 1.2 cm into each other (the real foot lags its
-    path; 0.6 and 0.0 cm here). Frames at 100 fps."""
+    path; 0.6 and 0.0 cm here). Frames at 100 fps; `benchmarks.leg_clearance` measures the whole suite."""
+    from benchmarks.leg_clearance import BELOW_KNEE, closest
     from walker_addon.core.planner.suite import make_suite
 
     entry = next(e for e in make_suite(0) if e["name"] == name)
     res = simulate(parse_scenario({**entry["scenario"], "fps": 100}))
     assert res.summary["status"] == "reached", res.summary["message"]
-    assert _legs_closest_m(res) > -0.012
+    below = {k: d for k, d in closest(res).items() if set(k.split("-")) <= BELOW_KNEE}
+    assert min(below.values()) > -0.012, below
 
 
 @pytest.mark.parametrize(("height", "mass"), [(2.1, 100.0), (2.0, 90.0)])

@@ -94,20 +94,21 @@ SOLE_GAP = 0.02  # m: the soles of a footstep and the stance foot are kept this 
 STEP_GROWTH = 0.3  # leg lengths: how much longer each step may be than the last, starting
 SWING_FORWARD_END = 0.934  # share of the swing by which the foot has come forwards
 EARLY_CONTACT_U = 0.902  # a swing foot that touches down after this share of the swing ends the step
-# The swing foot passes the stance leg, never through it (session 30). Body parts do not collide with each other in the
-# simulation, and the swing path (a straight line in plan view from lift-off to the footstep) took the swinging sole
-# through the stance ankle and shank wherever a step came close to the stance foot: in curves and round obstacles
+# The swing foot passes the stance leg, never through it (session 30). Body parts do not collide with each other in
+# the simulation, and the swing path (a straight line in plan view from lift-off to the footstep) took the swinging
+# sole through the stance ankle and shank wherever a step came close to the stance foot: in curves and round obstacles
 # (`benchmarks.leg_clearance`, the navigation suite's 54 scenarios) the swing sole up to 5.4 cm inside the stance
 # shank, the sole 5.1 cm into the stance ankle, the shanks 3 cm, the soles 2.9 cm (17 scenarios past 1 cm), and the
-# baked animation showed a foot passing through the other ankle. Now each swing tick the foot's place is moved out sideways, towards its own
-# side of the stance foot, until seen from above its sole keeps SOLE_GAP from the stance sole and the stance shank's
-# radius plus KEEP_OUT_GAP from the stance shank's axis, leaning as the stance shin does up to KEEP_OUT_H above the
-# ankle (the landing itself is kept clear of the stance sole by _keep_feet_apart). The 54 scenarios: the deepest
-# overlap below the knee 5.4 -> 1.1 cm, 1 scenario past 1 cm (the real foot lags its target; thighs and knees, soft
-# tissue, are not kept apart). Not in a hurried step (a push: the step that catches the body keeps its line). Measured on
-# fresh draws (not those the gait was tuned on): `benchmarks.stop_survey --n 800 --first 800` fell 1 -> 2 (a 1.42 m,
-# 100 kg man), stood wider than 1.6 hip widths 7 -> 6; `benchmarks.random_scenarios --first 200 --n 400
-# --push-force 150` fell 7 -> 5; the navigation suite (7 seeds) 378/378, the turn survey no failure either way.
+# baked animation showed a foot passing through the other ankle. Now each swing tick the foot's place is moved out
+# sideways, towards its own side of the stance foot, until seen from above its sole keeps SOLE_GAP from the stance
+# sole and the stance shank's radius plus KEEP_OUT_GAP from the stance shank's axis, leaning as the stance shin does
+# up to KEEP_OUT_H above the ankle (the landing itself is kept clear of the stance sole by _keep_feet_apart). The 54
+# scenarios: the deepest overlap below the knee 5.4 -> 1.1 cm, 1 scenario past 1 cm (the real foot lags its target;
+# thighs and knees, soft tissue, are not kept apart). Not in a hurried step (a push: the step that catches the body
+# keeps its line). Measured on fresh draws (not those the gait was tuned on): `benchmarks.stop_survey --n 800 --first
+# 800` fell 1 -> 2 (a 1.42 m, 100 kg man), stood wider than 1.6 hip widths 7 -> 6; `benchmarks.random_scenarios
+# --first 200 --n 400 --push-force 150` fell 7 -> 5; the navigation suite (7 seeds) 378/378, the turn survey no
+# failure either way.
 KEEP_OUT = True
 KEEP_OUT_GAP = SOLE_GAP
 KEEP_OUT_H = 0.15

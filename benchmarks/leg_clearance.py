@@ -51,8 +51,14 @@ def closest(res) -> dict[str, float]:
     return best
 
 
-def _below_knee(best: dict[str, float]) -> tuple[float, str]:
-    key = min((k for k in best if set(k.split("-")) <= BELOW_KNEE), key=best.__getitem__)
+def is_below_knee(key: str) -> bool:
+    """Whether a pair of geom kinds (a key of :func:`closest`) lies below the knee on both legs."""
+    return set(key.split("-")) <= BELOW_KNEE
+
+
+def deepest_below_knee(best: dict[str, float]) -> tuple[float, str]:
+    """The smallest distance of :func:`closest`'s pairs below the knee, and its pair."""
+    key = min((k for k in best if is_below_knee(k)), key=best.__getitem__)
     return best[key], key
 
 
@@ -78,10 +84,8 @@ def main() -> None:
     print("closest the two legs come, per pair of geom kinds (cm; negative: overlapping):")
     for k, v in sorted(overall.items(), key=lambda kv: kv[1]):
         if v < 0.1:
-            print(
-                f"  {k:14s} {100.0 * v:+6.1f}{'   (below the knee)' if set(k.split('-')) <= BELOW_KNEE else ''}"
-            )
-    low = sorted((*_below_knee(r["closest"]), r["name"], r["status"]) for r in rows)
+            print(f"  {k:14s} {100.0 * v:+6.1f}{'   (below the knee)' if is_below_knee(k) else ''}")
+    low = sorted((*deepest_below_knee(r["closest"]), r["name"], r["status"]) for r in rows)
     over = [x for x in low if x[0] < -0.01]
     print(f"below the knee, walks overlapping by more than 1 cm: {len(over)} of {len(rows)}")
     for d, key, name, status in low[:5]:

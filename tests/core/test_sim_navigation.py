@@ -104,14 +104,14 @@ def test_the_swing_foot_passes_the_stance_leg_not_through_it(name):
     ankles 5.1 cm into each other in single_6). The swing foot now moves out sideways round the stance sole and shank
     (controller.KEEP_OUT): below the knee the legs come no closer than 1.2 cm into each other (the real foot lags its
     path; 0.6 and 0.0 cm here). Frames at 100 fps; `benchmarks.leg_clearance` measures the whole suite."""
-    from benchmarks.leg_clearance import BELOW_KNEE, closest
+    from benchmarks.leg_clearance import closest, deepest_below_knee
     from walker_addon.core.planner.suite import make_suite
 
     entry = next(e for e in make_suite(0) if e["name"] == name)
     res = simulate(parse_scenario({**entry["scenario"], "fps": 100}))
     assert res.summary["status"] == "reached", res.summary["message"]
-    below = {k: d for k, d in closest(res).items() if set(k.split("-")) <= BELOW_KNEE}
-    assert min(below.values()) > -0.012, below
+    deepest, pair = deepest_below_knee(closest(res))
+    assert deepest > -0.012, pair
 
 
 @pytest.mark.parametrize(("height", "mass"), [(2.1, 100.0), (2.0, 90.0)])

@@ -710,7 +710,6 @@ class WalkController:
         self._sole_box = (back, front, half, 0.5 * (front - back), math.hypot(0.5 * (front + back), half))
         self._keep_r = body.shank.radius + KEEP_OUT_GAP  # KEEP_OUT: the stance ankle from the swing sole
         self._shank_lean = 0.0  # m: how far ahead of its ankle the stance shank is at the swing foot's height
-        self._hurried = False
         # where the centre of pressure may go in a sole's frame: behind, ahead of the ankle and to each side
         self._cop_box = (
             body.heel_behind_ankle - SOLE_MARGIN,
@@ -1016,7 +1015,6 @@ class WalkController:
         # ... and not while the body has been thrown off its path (a push: the step hurries), at once
         hurry = self._hurry(m) if tel.phase == "walk" else 0.0  # used by the step's clock below too
         hurried = hurry > 0.0
-        self._hurried = hurried
         self._push_calm_s = 0.0 if hurried else self._push_calm_s + dt
         push_want = ff_want if self._push_calm_s >= PUSH_CALM_S else 0.0
         self.push_now += max(-PUSH_DROP * dt, min(PUSH_RATE * dt, push_want - self.push_now))
@@ -1873,7 +1871,7 @@ class WalkController:
         k = min_jerk(min(1.0, u / 0.8))
         yaw = lyaw + wrap(tgt.yaw - lyaw) * k
         pitch = lpitch * max(0.0, 1.0 - u / 0.45)
-        if KEEP_OUT and not self._hurried:
+        if KEEP_OUT and self._push_calm_s > 0.0:  # not in a hurried step (its tick's _push_calm_s is 0)
             x, y = self._keep_out(sw, x, y, yaw)
         return (x, y, z, yaw, pitch)
 

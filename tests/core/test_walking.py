@@ -63,12 +63,23 @@ def _speed_between(res, t0: float, t1: float) -> float:
     return float(np.hypot(*(res.com[j, :2] - res.com[i, :2])) / (res.frame_time[j] - res.frame_time[i]))
 
 
-def test_gets_up_to_speed_within_a_few_steps():
-    """From standing, a straight walk asked for at 1.3 m/s is at 0.8 of it 4-6 s in and 0.88 6-8 s in (a held
-    command is reached at 0.5 m/s^2: was 0.65 and 0.82 at 0.29 m/s^2)."""
-    res = _walk(1.3, seconds=8.5)
-    assert _speed_between(res, 4.0, 6.0) >= 0.75 * 1.3
-    assert _speed_between(res, 6.0, 8.0) >= 0.86 * 1.3
+@pytest.mark.parametrize("goal", [None, (12.0, 0.0)])
+def test_gets_up_to_speed_within_a_few_steps(goal):
+    """People set off within half a second and walk at their speed within two or three steps. From standing, the
+    1.75 m walker asked for 1.3 m/s (straight ahead with no goal, or to a goal 12 m ahead) shifted its weight for
+    0.7 s, took a first step in place (planned while its speed set point was still 0) and then sped up at 0.29-0.5
+    m/s^2: 0.36-0.59 m/s between 2 and 4 s, 0.95-1.04 between 4 and 6 s, and 0.74-1.22 m on 4 s after the start. It
+    now shifts for 0.5 s and plans its first step at controller.START_FR (the navigator setting off at it where the
+    route runs straight on, planner.reactive.WalkerLimits.start_mps), and the angular-momentum correction and the
+    steady push-off come in after 1 s of steady walking (controller.FF_STEADY_S, was 2): 1.07-1.13 m/s, 1.24-1.30 m/s
+    and 2.75-2.9 m (seeds 0-2)."""
+    res = Simulation(_scenario(1.3, seconds=8.5, goal=goal)).run()
+    assert res.summary["status"] == "timeout" and not res.summary["fell"], res.summary["message"]
+    assert _speed_between(res, 2.0, 4.0) >= 0.75 * 1.3
+    assert _speed_between(res, 4.0, 6.0) >= 0.9 * 1.3
+    assert _speed_between(res, 6.0, 8.0) >= 0.93 * 1.3
+    i = int(np.searchsorted(res.frame_time, 4.0))
+    assert res.com[i, 0] - res.com[0, 0] > 2.3
 
 
 @pytest.mark.parametrize("seed", [0, 3])
@@ -116,13 +127,20 @@ def test_small_brisk_walker_slows_down_when_it_staggers(speed, mass, seed, monke
     Since the wide step hurries sooner walking straight below brisk walking (controller.HURRY_WIDE_M_STRAIGHT,
     session 24), neither walk staggers at all, nor do the 1.4 m men of 45 and 72 kg at 1.2 or 1.3 m/s in seeds 0-31
     and 0-15: the cautions are walked here with the hurry as it was (monkeypatched; and, since session 30, with the
-    swing foot's path as it was, controller.KEEP_OUT off), and the walks as they are now must not stagger, fall or
-    slow down either."""
+    swing foot's path as it was, controller.KEEP_OUT off; since session 31, with the start as it was: a first step in
+    place after a 0.7 s weight shift, controller.START_*, and FF_STEADY_S 2 s), and the walks as they are now must not
+    stagger, fall or slow down either."""
     from walker_addon.core import controller
 
+    now = (controller.START_FR, controller.START_SHIFT_S, controller.FF_STEADY_S)
     for wide_m in (controller.HURRY_WIDE_M, controller.HURRY_WIDE_M_STRAIGHT):
+        old = wide_m == controller.HURRY_WIDE_M
         monkeypatch.setattr(controller, "HURRY_WIDE_M_STRAIGHT", wide_m)
-        monkeypatch.setattr(controller, "KEEP_OUT", wide_m != controller.HURRY_WIDE_M)
+        monkeypatch.setattr(controller, "KEEP_OUT", not old)
+        for name, value in zip(
+            ("START_FR", "START_SHIFT_S", "FF_STEADY_S"), (0.0, 0.7, 2.0) if old else now, strict=True
+        ):
+            monkeypatch.setattr(controller, name, value)
         sim = Simulation(_scenario(speed, 1.4, seed=seed, mass=mass))
         s = sim.run().summary
         assert s["status"] == "timeout" and not s["fell"], (wide_m, s["message"])

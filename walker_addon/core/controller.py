@@ -47,7 +47,15 @@ from .gait import (
 from .ik import Mat3, leg_ik_angles, matmul, matvec, rot_zy, transpose
 
 G = 9.81
-SHIFT_S = 0.7  # the start: weight shift onto the first stance foot before the first step
+SHIFT_S = 0.7  # the start: weight shift onto the first stance foot before the first step (START_SHIFT_S)
+# Setting off from standing into a walk (session 31): the weight shift takes START_SHIFT_S (turning on the spot
+# first, SHIFT_S), and the first step is planned at START_FR sqrt(g x leg length) (1.06 m/s for 1.75 m; at most the
+# speed asked for), the speed set point rising from there, instead of a first step in place from a set point of 0.
+# With the angular-momentum correction and
+# the steady push-off in after FF_STEADY_S of steady walking (was 2 s), the 1.75 m walker at 1.3 m/s is 2.86 m on
+# 4 s after the start instead of 1.34 m (benchmarks.start_bench; docs/method.md, "Setting off from standing").
+START_FR = 0.35
+START_SHIFT_S = 0.5
 PREVIEW_STEPS = 4  # footsteps planned ahead
 COP_FORWARD = 0.035  # m ahead of the ankle: the sole's centre of pressure standing
 COP_HEEL = 0.016  # m from the ankle: centre of pressure at the start of stance (heel)
@@ -399,7 +407,7 @@ PLAN_SPEED_CAP_MPS = 1.42
 # 0.53 it is untested (faster than 1.4 m/s for 1.5 m) and fades out. Then the share of each touch-down's
 # measurement learnt, and the forward speed (m/s) below which nothing is learnt.
 ANGMOM_FF = 1.0
-FF_STEADY_S = 2.0
+FF_STEADY_S = 1.0
 FF_RATE = 1.0
 FF_VHAT0 = 0.2
 FF_VHAT1 = 0.55
@@ -761,6 +769,7 @@ class WalkController:
         self.plan_steps: list[Foot] = []
         self._nominal_next = (0.0, 0.0)
         self._plan_shift = (0.0, 0.0)
+        self._shift_s = SHIFT_S  # the weight shift's duration in use (_begin_shift)
         self._last_xi_T = None
         self._ahead = 0.0  # m: the predicted capture point at touch-down ahead of the plan's (_step_zmp)
         # m: how far the footstep the stepping strategy wants lies beyond the sideways reach, in single support
@@ -953,6 +962,11 @@ class WalkController:
 
     # ------------------------------------------------------------------------------------------------
     @property
+    def start_mps(self) -> float:
+        """The speed set point of the first step from standing (START_FR)."""
+        return START_FR * self.v_unit
+
+    @property
     def max_speed_mps(self) -> float:
         """The fastest speed set point this character walks (SPEED_MAX_FR, MAX_SPEED_STEP_S); faster commands are walked
         as it."""
@@ -1081,6 +1095,9 @@ class WalkController:
                 self._start_tidy(m, plan)
                 zmp = self.shift_zmp
             elif (want > 0.0 or turning) and m.t > 0.3:
+                if want > 0.0 and START_FR > 0.0:
+                    self.speed = min(want, self.start_mps)
+                    plan = self._adapted_plan(self.speed * self.scale_now)
                 # the first step is the inner foot's when turning on the spot (it opens), else the left's
                 self._begin_shift(
                     "l" if want == 0.0 and cmd.yaw_rate_rps < -0.05 else "r", plan, closing=False
@@ -1089,7 +1106,7 @@ class WalkController:
         elif tel.phase == "shift":
             tel.step_time += dt
             zmp = self._tidy_zmp(tel.step_time) if self._tidy else self.shift_zmp
-            if tel.step_time >= (TIDY_SHIFT_S if self._tidy else SHIFT_S):
+            if tel.step_time >= (TIDY_SHIFT_S if self._tidy else self._shift_s):
                 tel.phase = "walk"
                 tel.step_time = 0.0
                 tel.step_index = 0
@@ -1956,7 +1973,7 @@ class WalkController:
 
     def _begin_shift(self, stance: str, plan: StepPlan, closing: bool) -> None:
         """From standing into the weight shift onto ``stance`` before the other foot's first step: the walk's
-        (``closing`` False; SHIFT_S, a constant centre of pressure) or a stop's closing step (True, closing a wide
+        (``closing`` False; SHIFT_S or START_SHIFT_S, a constant centre of pressure) or a stop's closing step (True, closing a wide
         stance: TIDY_SHIFT_S, _tidy_zmp)."""
         tel = self.tel
         tel.phase = "shift"
@@ -1981,7 +1998,8 @@ class WalkController:
             self.shift_zmp = self._tidy_zmp(0.0)
             return
         # constant centre of pressure that brings the capture point there
-        e = math.exp(self.omega * SHIFT_S)
+        self._shift_s = START_SHIFT_S if self.speed > 0.0 else SHIFT_S
+        e = math.exp(self.omega * self._shift_s)
         zs = [(xi_req[i] - self.xi_r[i] * e) / (1.0 - e) for i in (0, 1)]
         self.shift_zmp = self._clip_to_support((zs[0], zs[1]))
 

@@ -44,9 +44,10 @@ class StraightNavigator:
         self.t_prev = t
         if self.stopped_at is None:
             # the way ahead: the walker's body (half-width and a margin) swept along its heading for the distance
-            # it takes to stop from the gait's speed set point, and STOP_AHEAD_M more
+            # it takes to stop from the gait's speed set point (the body trailing it by STOP_AHEAD_LAG_S), and
+            # STOP_AHEAD_M more
             v = min(self.speed, max(0.0, speed_now))
-            ahead = v * v / (2.0 * STOP_AHEAD_DECEL) + STOP_AHEAD_M
+            ahead = v * v / (2.0 * STOP_AHEAD_DECEL) + v * STOP_AHEAD_LAG_S + STOP_AHEAD_M
             s = np.arange(0.0, ahead + 1e-9, 0.1)
             pts = np.column_stack([x + s * math.cos(heading), y + s * math.sin(heading)])
             if float(self.omap.clearance(pts, self._reach + 0.1).min()) < self._reach:
@@ -62,7 +63,12 @@ class StraightNavigator:
 # STOP_AHEAD_CLEARANCE_M) swept straight ahead. Before, the walker walked into it: of 400 random scenarios
 # (benchmarks.random_scenarios) 17 such walks touched an obstacle and 9 fell over it; now none falls and 2 touch one
 # (docs/planner.md, "Random scenarios"). Walks without obstacles, or whose way stays clear, are the same bit for bit.
+# Session 31 (the quicker start, controller.START_FR): reaching 1.3 m/s by 3 s, the body came to rest 2.25 m after the
+# stop began, 0.56 m further than the set point's ramp (the body trails it), and its hand touched the wall of
+# tests/core's stop test; STOP_AHEAD_LAG_S of the speed is looked ahead as well (0.2 / 0.3 / 0.5: 0.42 / 0.59 / 0.84 m
+# clear).
 STOP_AHEAD_DECEL = 0.5
+STOP_AHEAD_LAG_S = 0.3
 STOP_AHEAD_M = 0.6
 STOP_AHEAD_CLEARANCE_M = 0.1
 
@@ -70,7 +76,9 @@ STOP_AHEAD_CLEARANCE_M = 0.1
 class PlannedNavigator:
     """The planner's global route followed by its reactive layer (:mod:`walker_addon.core.planner`)."""
 
-    def __init__(self, scenario: Scenario, body: Body, max_speed_mps: float | None = None) -> None:
+    def __init__(
+        self, scenario: Scenario, body: Body, max_speed_mps: float | None = None, start_mps: float = 0.0
+    ) -> None:
         from .planner import WalkerLimits, half_width_for_height
         from .planner import make_navigator as plan_and_follow
 
@@ -88,6 +96,7 @@ class PlannedNavigator:
             half_width_m=self.half_width,
             turn_radius_m=TURN_RADIUS_M,
             yaw_rate_walk_max=YAW_RATE_WALK_MAX,
+            start_mps=start_mps,
         )
         self.nav, self.plan, self.omap = plan_and_follow(
             scenario, margin_m=PLAN_MARGIN_M, limits=limits, hard_margin_m=HARD_MARGIN_M,
@@ -138,13 +147,16 @@ def start_overlap(scenario: Scenario, omap=None) -> str:
     return ""
 
 
-def make_navigator(scenario: Scenario, body: Body, max_speed_mps: float | None = None):
+def make_navigator(
+    scenario: Scenario, body: Body, max_speed_mps: float | None = None, start_mps: float = 0.0
+):
     """No goal: walk straight ahead. A goal: plan around the obstacles and follow the plan, no faster than
-    ``max_speed_mps`` (the walker's fastest speed set point) when given."""
+    ``max_speed_mps`` (the walker's fastest speed set point) when given, setting off from standing at
+    ``start_mps`` (the gait's first step, WalkController.start_mps) rather than ramping up from nothing."""
     if scenario.goal is None:
         from .planner import half_width_for_height
 
         return StraightNavigator(
             scenario.walker.speed_mps, scenario.obstacles, half_width_for_height(scenario.walker.height_m)
         )
-    return PlannedNavigator(scenario, body, max_speed_mps)
+    return PlannedNavigator(scenario, body, max_speed_mps, start_mps)

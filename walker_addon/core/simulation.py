@@ -201,7 +201,9 @@ class Simulation:
         self.qpos0 = d.qpos.copy()
         self.qvel0 = d.qvel.copy()
         self.standing_height = float(d.xpos[self.torso_id, 2])
-        self.navigator = make_navigator(scenario, self.body, self.controller.max_speed_mps)
+        self.navigator = make_navigator(
+            scenario, self.body, self.controller.max_speed_mps, self.controller.start_mps
+        )
         self.plan = self.navigator.plan_xy
 
         self.max_steps = int(round(scenario.max_time_s / self.dt))

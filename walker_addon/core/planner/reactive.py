@@ -69,6 +69,7 @@ ARC_TIP_EXTRA = math.radians(30.0)
 # a turn on the spot begins once the body itself (not only the gait's speed set point) is this slow (m/s: the
 # simulation's body_speed, along its heading and its sideways drift), or after stepping in place for TIP_SETTLE_MAX_S
 TIP_BODY_SPEED = 0.15
+START_YAW_RPS = 0.5  # rad/s (WalkerLimits.start_mps)
 TIP_SETTLE_MAX_S = 2.0
 
 
@@ -86,6 +87,9 @@ class WalkerLimits:
     # to yaw_rate_arc_max and radius down to arc_radius_m, instead of stopping and turning on the spot
     arc_radius_m: float = 0.35
     yaw_rate_arc_max: float = 0.9
+    # setting off from standing straight into a walk, the speed commanded at once (the gait's first step from
+    # standing is walked at it: controller.START_FR); 0: ramped up from nothing at ``accel``
+    start_mps: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -137,6 +141,8 @@ class Navigator:
         prefer_ratio: float = 1.04,
     ) -> None:
         self.lim = limits or WalkerLimits()
+        self._from_rest = True  # no command given yet (_out: WalkerLimits.start_mps)
+        self._start_v = 0.0  # the speed the walk sets off at, found with the first command
         self.goal = np.asarray(goal_xy, dtype=float)
         self.tol = float(tolerance_m)
         self.omap = omap
@@ -583,6 +589,11 @@ class Navigator:
                     phi, dist_t = math.atan2(rel[1], rel[0]), math.hypot(rel[0], rel[1])
             kappa = 2.0 * math.sin(phi) / max(dist_t, 0.3)
             w = max(-w_lim, min(w_lim, max(v_now, 0.1) * kappa))
+            if self._from_rest:
+                # setting off from standing at the gait's start speed (WalkerLimits.start_mps), less where the
+                # route curves at once: nothing where that speed would turn at START_YAW_RPS or more
+                v0 = lim.start_mps
+                self._start_v = v0 * max(0.0, 1.0 - v0 * abs(kappa) / START_YAW_RPS)
         return self._out(v_des, w, mode, dt, v_now)
 
     def _out(
@@ -592,6 +603,11 @@ class Navigator:
         v_des = min(max(v_des, 0.0), lim.v_max)
         dv = lim.accel * dt
         base = self.v_cmd
+        if self._from_rest:
+            # the walk's first command: setting off from standing, the gait's first step is its own ramp
+            self._from_rest = False
+            if mode == "walk" and base <= 0.0:
+                base = min(v_des, self._start_v)
         v = min(max(v_des, base - dv), base + dv) if dt > 0 else min(v_des, max(base, v_now))
         if mode == "turn_in_place":
             v = 0.0

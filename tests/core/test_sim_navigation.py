@@ -354,15 +354,16 @@ def test_stands_as_soon_as_the_capture_point_is_inside_the_feet(draw):
     assert s["sim_time_s"] - s["time_to_goal_s"] < 8.0
 
 
-@pytest.mark.parametrize("draw", [175, 294, 404, 612])
+@pytest.mark.parametrize("draw", [11, 744, 301, 605])
 def test_a_wide_stance_at_the_goal_is_closed(draw):
-    """`benchmarks.stop_survey` draws 175 (a 1.69 m, 83 kg man), 294, 404 and 612 arrive at their goals swaying and
-    catch the sway with a wide closing step: the walk's last pose would stand with the feet that wide. Standing still
-    with the feet wide apart, the walker shifts its weight onto one foot and steps the other in beside it
-    (controller.TIDY_*): all four stand 0.86-1.13 hip widths apart, 5.0-5.7 s after reaching the goal. (Until session
-    30 the draws were 135, 161, 11, 81 and 530, until session 31 11, 278, 301 and 605: every change to the walk sends
-    these random walks another way, and since the walk's quicker start, controller.START_* and FF_STEADY_S, those
-    four arrive without a wide stance to close.)"""
+    """`benchmarks.stop_survey` draws 11 (a 1.77 m, 97.5 kg woman), 744, 301 and 605 arrive at their goals swaying,
+    catch the sway with a wide closing step and would stand 1.6-2.9 hip widths apart at rest: the walk's last pose.
+    Standing still with the feet that wide, the walker shifts its weight onto one foot and steps the other in beside
+    it (controller.TIDY_*): all four stand 0.7-1.3 hip widths apart, 4.8-5.7 s after reaching the goal. (Until session
+    30 the draws were 135, 161, 11, 81 and 530; since the swing foot keeps out of the stance leg, controller.KEEP_OUT,
+    161, 81 and 530 come to rest 0.9-1.4 hip widths apart with no closing step, and 135 stands 3.4 apart, beyond
+    TIDY_MAX_HW. Draw 278 sets off straight towards its goal, and since the quicker start, controller.START_*, it
+    arrives without a wide stance.)"""
     from benchmarks.stop_survey import stance_width, stop_scenario
 
     sim = Simulation(parse_scenario(stop_scenario(draw)))
@@ -374,7 +375,7 @@ def test_a_wide_stance_at_the_goal_is_closed(draw):
 
 
 def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
-    """Stop draw 392 (a 1.75 m, 100 kg woman; draw 11 until session 31) stands wide at her goal. The weight shift before the closing step
+    """Stop draw 11 (a 1.77 m, 97.5 kg woman) stands 2.6 hip widths apart. The weight shift before the closing step
     used to drive the capture point onto the kept foot with a constant centre of pressure: the body left it at 0.28 m/s
     and tipped out over that foot. The shift now moves the centre of mass along a minimum-jerk path that arrives at rest
     (controller.TIDY_SHIFT_S), and starts only once the body has been still on both feet (TIDY_SETTLE_S); the kept
@@ -382,7 +383,7 @@ def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
     from benchmarks.stop_survey import stop_scenario
     from walker_addon.core import controller as ctl_mod
 
-    sim = Simulation(parse_scenario(stop_scenario(392)))
+    sim = Simulation(parse_scenario(stop_scenario(11)))
     ctl = sim.controller
     update = ctl.update
     seen: dict[str, list[float]] = {"start": [], "end": [], "knee": []}
@@ -409,15 +410,13 @@ def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
 
 
 def test_a_staggered_wide_stance_shifts_onto_the_rear_foot():
-    """Stop draw 251 (a 1.49 m, 53 kg woman) stood 2.7 hip widths apart with her feet staggered by 0.25 m. Shifting
+    """Stop draw 251 (a 1.49 m, 53 kg woman) stands 2.7 hip widths apart with her feet staggered by 0.25 m. Shifting
     her weight onto the nearer, front foot to close the stance, her rear ankle reached its dorsiflexion stop and could
     not push her over the front foot: she rolled back and fell. With the feet staggered by more than
-    controller.TIDY_STAGGER_M the weight now goes onto the rear foot, and the front foot steps back beside it. (Since
-    the walk's quicker start, session 31, draw 251 arrives without a wide stance; draw 570, a 1.85 m, 81 kg man, stands
-    wide with his feet staggered by 0.35 m.)"""
+    controller.TIDY_STAGGER_M the weight now goes onto the rear foot, and the front foot steps back beside it."""
     from benchmarks.stop_survey import stop_scenario
 
-    sim = Simulation(parse_scenario(stop_scenario(570)))
+    sim = Simulation(parse_scenario(stop_scenario(251)))
     ctl = sim.controller
     begin = ctl._begin_shift
     kept: list[float] = []

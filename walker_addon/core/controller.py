@@ -51,9 +51,9 @@ SHIFT_S = 0.7  # the start: weight shift onto the first stance foot before the f
 # Setting off from standing into a walk (session 31): the weight shift takes START_SHIFT_S (turning on the spot
 # first, SHIFT_S), and the first step is planned at START_FR sqrt(g x leg length) (1.06 m/s for 1.75 m; at most the
 # speed asked for), the speed set point rising from there, instead of a first step in place from a set point of 0.
-# With the angular-momentum correction and
-# the steady push-off in after FF_STEADY_S of steady walking (was 2 s), the 1.75 m walker at 1.3 m/s is 2.86 m on
-# 4 s after the start instead of 1.34 m (benchmarks.start_bench; docs/method.md, "Setting off from standing").
+# With the angular-momentum correction and the steady push-off in once the walk has been steady for
+# FF_STEADY_START_S after such a start (FF_STEADY_S otherwise), the 1.75 m walker at 1.3 m/s is 2.8 m on 4 s after
+# the start instead of 1.34 m (benchmarks.start_bench; docs/method.md, "Setting off from standing").
 START_FR = 0.35
 START_SHIFT_S = 0.5
 PREVIEW_STEPS = 4  # footsteps planned ahead
@@ -407,7 +407,8 @@ PLAN_SPEED_CAP_MPS = 1.42
 # 0.53 it is untested (faster than 1.4 m/s for 1.5 m) and fades out. Then the share of each touch-down's
 # measurement learnt, and the forward speed (m/s) below which nothing is learnt.
 ANGMOM_FF = 1.0
-FF_STEADY_S = 1.0
+FF_STEADY_S = 2.0
+FF_STEADY_START_S = 0.5  # setting off straight from standing (START_*)
 FF_RATE = 1.0
 FF_VHAT0 = 0.2
 FF_VHAT1 = 0.55
@@ -770,6 +771,9 @@ class WalkController:
         self._nominal_next = (0.0, 0.0)
         self._plan_shift = (0.0, 0.0)
         self._shift_s = SHIFT_S  # the weight shift's duration in use (_begin_shift)
+        self._fresh_start = (
+            False  # set off from standing, not yet walked steadily or turned (FF_STEADY_START_S)
+        )
         self._last_xi_T = None
         self._ahead = 0.0  # m: the predicted capture point at touch-down ahead of the plan's (_step_zmp)
         # m: how far the footstep the stepping strategy wants lies beyond the sideways reach, in single support
@@ -1023,8 +1027,12 @@ class WalkController:
         self.scale_now += max(-SCALE_RATE * dt, min(SCALE_RATE * dt, k_want - self.scale_now))
         steady = straight and abs(want - self.speed) < 0.05 and d_cmd < 0.01 * dt
         self._last_cmd_speed = cmd.speed_mps
+        if self._fresh_start and not steady and self.steady_s >= FF_STEADY_START_S:
+            self._fresh_start = False  # walked steadily after the start, and no longer
         self.steady_s = self.steady_s + dt if steady else 0.0
-        ff_want = 1.0 if self.steady_s >= FF_STEADY_S else 0.0
+        if cmd.stop or (tel.phase == "walk" and not straight):
+            self._fresh_start = False
+        ff_want = 1.0 if self.steady_s >= (FF_STEADY_START_S if self._fresh_start else FF_STEADY_S) else 0.0
         self.ff_now += max(-FF_RATE * dt, min(FF_RATE * dt, ff_want - self.ff_now))
         # ... and not while the body has been thrown off its path (a push: the step hurries), at once
         hurry = self._hurry(m) if tel.phase == "walk" else 0.0  # used by the step's clock below too
@@ -1097,6 +1105,7 @@ class WalkController:
             elif (want > 0.0 or turning) and m.t > 0.3:
                 if want > 0.0 and START_FR > 0.0:
                     self.speed = min(want, self.start_mps)
+                    self._fresh_start = True
                     plan = self._adapted_plan(self.speed * self.scale_now)
                 # the first step is the inner foot's when turning on the spot (it opens), else the left's
                 self._begin_shift(

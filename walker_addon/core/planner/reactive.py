@@ -591,9 +591,12 @@ class Navigator:
             w = max(-w_lim, min(w_lim, max(v_now, 0.1) * kappa))
             if self._from_rest:
                 # setting off from standing at the gait's start speed (WalkerLimits.start_mps), less where the
-                # route curves at once: nothing where that speed would turn at START_YAW_RPS or more
+                # route curves at once: nothing where that speed would turn at START_YAW_RPS or more (steered on
+                # the lookahead of that speed)
                 v0 = lim.start_mps
-                self._start_v = v0 * max(0.0, 1.0 - v0 * abs(kappa) / START_YAW_RPS)
+                rel0 = world_to_walker(self._lookahead_point(0.6 + 0.5 * v0)[0], p, heading_rad)
+                k0 = 2.0 * math.sin(math.atan2(rel0[1], rel0[0])) / max(math.hypot(rel0[0], rel0[1]), 0.3)
+                self._start_v = v0 * max(0.0, 1.0 - v0 * abs(k0) / START_YAW_RPS)
         return self._out(v_des, w, mode, dt, v_now)
 
     def _out(

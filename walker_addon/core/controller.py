@@ -771,9 +771,8 @@ class WalkController:
         self._nominal_next = (0.0, 0.0)
         self._plan_shift = (0.0, 0.0)
         self._shift_s = SHIFT_S  # the weight shift's duration in use (_begin_shift)
-        self._fresh_start = (
-            False  # set off from standing, not yet walked steadily or turned (FF_STEADY_START_S)
-        )
+        # set off from standing into a walk, and not yet walked steadily or turned since (FF_STEADY_START_S)
+        self._fresh_start = False
         self._last_xi_T = None
         self._ahead = 0.0  # m: the predicted capture point at touch-down ahead of the plan's (_step_zmp)
         # m: how far the footstep the stepping strategy wants lies beyond the sideways reach, in single support

@@ -69,8 +69,11 @@ ARC_TIP_EXTRA = math.radians(30.0)
 # a turn on the spot begins once the body itself (not only the gait's speed set point) is this slow (m/s: the
 # simulation's body_speed, along its heading and its sideways drift), or after stepping in place for TIP_SETTLE_MAX_S
 TIP_BODY_SPEED = 0.15
-START_YAW_RPS = 0.5  # rad/s (WalkerLimits.start_mps)
 TIP_SETTLE_MAX_S = 2.0
+# setting off from standing (WalkerLimits.start_mps): the start speed is bound where, steered on its own lookahead,
+# it would turn at this rate (rad/s) or more; nothing from there (session 31: set off at it into the curve round an
+# obstacle 3 m ahead, two of the navigation suite's walks stumbled and fell)
+START_YAW_RPS = 0.5
 
 
 @dataclass(frozen=True)

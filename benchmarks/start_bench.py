@@ -9,6 +9,11 @@ begins, how far the centre of mass has come along its path 2, 3 and 4 s after th
 last 0.5 s first reaches 0.9 of the speed asked for (t90; '-' if never within 12 s: the contract's walks slow for
 their curves first) and the outcome; then the medians. People set off within about half a second and are at their
 walking speed within two or three steps, some 2 s in.
+
+    uv run python -m benchmarks.start_bench --random 900 [--first 0]
+
+instead sets random characters and styles (``benchmarks.random_scenarios``' draws) off straight towards a goal 5-8 m
+ahead (within 5 deg of the start heading), 30 s at most: how many fell (and when), and the median time to the goal.
 """
 
 from __future__ import annotations
@@ -104,11 +109,53 @@ def _run(case: tuple[str, tuple[float, float, str, float], int]) -> dict[str, An
     }
 
 
+def random_start(i: int) -> dict[str, Any]:
+    """Random straight start ``i``: always the same for the same ``i``."""
+    import math
+    import random
+
+    from benchmarks.random_scenarios import random_style, random_walker
+
+    r = random.Random(77000 + i)
+    w = random_walker(r)
+    if r.random() < 0.5:
+        w.update(random_style(r))
+    d, a = r.uniform(5, 8), math.radians(r.uniform(-5, 5))
+    return {
+        "version": 1,
+        "seed": r.randrange(1, 10**6),
+        "walker": w,
+        "max_time_s": 30.0,
+        "goal": {"position": [d * math.cos(a), d * math.sin(a)]},
+    }
+
+
+def _run_random(i: int) -> tuple[int, str, float | None, float | None]:
+    from walker_addon.core.scenario import parse_scenario
+    from walker_addon.core.simulation import Simulation
+
+    s = Simulation(parse_scenario(random_start(i))).run().summary
+    return i, s["status"], s["time_to_goal_s"], s["fall_time_s"]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
+    ap.add_argument("--random", type=int, default=0, metavar="N", help="N random straight starts instead")
+    ap.add_argument("--first", type=int, default=0, help="the first random start's number")
     a = ap.parse_args()
+    if a.random:
+        with mp.Pool(a.jobs) as pool:
+            rows = pool.map(_run_random, range(a.first, a.first + a.random), chunksize=4)
+        fell = [(i, t) for i, status, _, t in rows if status == "fell"]
+        times = [t for _, _, t, _ in rows if t is not None]
+        print(
+            f"{len(rows)} random straight starts: fell {len(fell)} "
+            f"({', '.join(f'{i} at {t:.1f} s' for i, t in fell) or '-'}); reached {len(times)}, time to the goal "
+            f"median {statistics.median(times) if times else float('nan'):.2f} s"
+        )
+        return
     cases = [(k, w, sd) for k in KINDS for w in WALKERS for sd in a.seeds]
     with mp.Pool(a.jobs) as pool:
         rows = pool.map(_run, cases, chunksize=1)

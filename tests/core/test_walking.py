@@ -71,8 +71,8 @@ def test_gets_up_to_speed_within_a_few_steps(goal):
     m/s^2: 0.36-0.59 m/s between 2 and 4 s, 0.95-1.04 between 4 and 6 s, and 0.74-1.22 m on 4 s after the start. It
     now shifts for 0.5 s and plans its first step at controller.START_FR (the navigator setting off at it where the
     route runs straight on, planner.reactive.WalkerLimits.start_mps), and the angular-momentum correction and the
-    steady push-off come in once it has walked steadily for 0.5 s instead of 2 s (controller.FF_STEADY_START_S):
-    1.09-1.13 m/s, 1.23-1.27 m/s and 2.79-2.87 m (seeds 0-2)."""
+    steady push-off come in once it has walked steadily for 1 s instead of 2 s (controller.FF_STEADY_START_S):
+    1.07-1.13 m/s, 1.24-1.30 m/s and 2.75-2.9 m (seeds 0-2)."""
     res = Simulation(_scenario(1.3, seconds=8.5, goal=goal)).run()
     assert res.summary["status"] == "timeout" and not res.summary["fell"], res.summary["message"]
     assert _speed_between(res, 2.0, 4.0) >= 0.75 * 1.3

@@ -408,7 +408,7 @@ PLAN_SPEED_CAP_MPS = 1.42
 # measurement learnt, and the forward speed (m/s) below which nothing is learnt.
 ANGMOM_FF = 1.0
 FF_STEADY_S = 2.0
-FF_STEADY_START_S = 0.5  # setting off straight from standing (START_*)
+FF_STEADY_START_S = 1.0  # setting off straight from standing (START_*)
 FF_RATE = 1.0
 FF_VHAT0 = 0.2
 FF_VHAT1 = 0.55

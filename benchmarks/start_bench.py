@@ -33,7 +33,7 @@ WALKERS = [
     (1.42, 95.0, "male", 1.2),
 ]
 KINDS = ("straight", "goal", "contract")
-CONTRACT_EXAMPLE: dict[str, Any] = {  # CONTRACT.md's example scenario, without its push
+CONTRACT_EXAMPLE: dict[str, Any] = {  # CONTRACT.md's example scenario (tests/core/test_scenario.py parses it)
     "version": 1,
     "walker": {"height_m": 1.75, "mass_kg": 70.0, "sex": "male", "speed_mps": 1.3},
     "start": {"position": [0.0, 0.0], "heading_deg": 0.0},
@@ -43,6 +43,7 @@ CONTRACT_EXAMPLE: dict[str, Any] = {  # CONTRACT.md's example scenario, without 
         {"shape": "box", "center": [5.0, 2.0], "size": [1.0, 2.0, 1.0], "yaw_deg": 30.0},
         {"shape": "cylinder", "center": [2.0, -1.0], "radius": 0.4, "height": 1.2},
     ],
+    "pushes": [{"time_s": 3.0, "body": "torso", "force_n": [0.0, 350.0, 0.0], "duration_s": 0.2}],
     "max_time_s": 60.0,
     "fps": 30,
     "seed": 0,
@@ -63,7 +64,7 @@ def start_scenario(kind: str, walker: tuple[float, float, str, float], seed: int
             "seed": seed,
         }
     d = copy.deepcopy(CONTRACT_EXAMPLE)
-    d.update(walker=w, seed=seed)
+    d.update(walker=w, seed=seed, pushes=[])  # without its push
     return d
 
 
@@ -111,23 +112,9 @@ def _run(case: tuple[str, tuple[float, float, str, float], int]) -> dict[str, An
 
 def random_start(i: int) -> dict[str, Any]:
     """Random straight start ``i``: always the same for the same ``i``."""
-    import math
-    import random
+    from benchmarks.stop_survey import goal_scenario
 
-    from benchmarks.random_scenarios import random_style, random_walker
-
-    r = random.Random(77000 + i)
-    w = random_walker(r)
-    if r.random() < 0.5:
-        w.update(random_style(r))
-    d, a = r.uniform(5, 8), math.radians(r.uniform(-5, 5))
-    return {
-        "version": 1,
-        "seed": r.randrange(1, 10**6),
-        "walker": w,
-        "max_time_s": 30.0,
-        "goal": {"position": [d * math.cos(a), d * math.sin(a)]},
-    }
+    return goal_scenario(77000 + i, (5.0, 8.0), 5.0, 30.0)
 
 
 def _run_random(i: int) -> tuple[int, str, float | None, float | None]:

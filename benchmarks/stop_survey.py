@@ -24,20 +24,28 @@ from benchmarks.random_scenarios import random_style, random_walker, survey
 WIDE_STANCE = 1.6  # hip widths: the walks standing wider than this at rest are listed
 
 
-def stop_scenario(i: int) -> dict[str, Any]:
-    """Scenario document number ``i``; always the same for the same ``i``."""
-    r = random.Random(9000 + i)
+def goal_scenario(
+    seed: int, dist_m: tuple[float, float], bearing_deg: float, max_time_s: float
+) -> dict[str, Any]:
+    """A random character (for half of the draws with random style settings) sent to a goal ``dist_m`` away at a
+    bearing within ``bearing_deg`` either way of its start heading; always the same for the same arguments."""
+    r = random.Random(seed)
     w = random_walker(r)
     if r.random() < 0.5:
         w.update(random_style(r))
-    d, a = r.uniform(3, 8), math.radians(r.uniform(-170, 170))
+    d, a = r.uniform(*dist_m), math.radians(r.uniform(-bearing_deg, bearing_deg))
     return {
         "version": 1,
         "seed": r.randrange(1, 10**6),
         "walker": w,
-        "max_time_s": 40.0,
+        "max_time_s": max_time_s,
         "goal": {"position": [d * math.cos(a), d * math.sin(a)]},
     }
+
+
+def stop_scenario(i: int) -> dict[str, Any]:
+    """Scenario document number ``i``; always the same for the same ``i``."""
+    return goal_scenario(9000 + i, (3.0, 8.0), 170.0, 40.0)
 
 
 def stance_width(controller: Any) -> float:

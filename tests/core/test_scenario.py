@@ -2,6 +2,7 @@ import json
 
 import pytest
 
+from benchmarks.start_bench import CONTRACT_EXAMPLE  # CONTRACT.md's example scenario
 from walker_addon.core.scenario import (
     BoxObstacle,
     CylinderObstacle,
@@ -10,22 +11,6 @@ from walker_addon.core.scenario import (
     parse_scenario,
     scenario_from_dict,
 )
-
-CONTRACT_EXAMPLE = {
-    "version": 1,
-    "walker": {"height_m": 1.75, "mass_kg": 70.0, "sex": "male", "speed_mps": 1.3},
-    "start": {"position": [0.0, 0.0], "heading_deg": 0.0},
-    "goal": {"position": [10.0, 4.0], "tolerance_m": 0.5},
-    "waypoints": [[3.0, 1.0]],
-    "obstacles": [
-        {"shape": "box", "center": [5.0, 2.0], "size": [1.0, 2.0, 1.0], "yaw_deg": 30.0},
-        {"shape": "cylinder", "center": [2.0, -1.0], "radius": 0.4, "height": 1.2},
-    ],
-    "pushes": [{"time_s": 3.0, "body": "torso", "force_n": [0.0, 350.0, 0.0], "duration_s": 0.2}],
-    "max_time_s": 60.0,
-    "fps": 30,
-    "seed": 0,
-}
 
 
 def test_contract_example_parses_and_round_trips():

@@ -87,12 +87,16 @@ def test_plan_goes_around_an_obstacle_on_the_line():
     assert not inside.any()
 
 
-def _suite_walk(name: str, seed: int, height: float, mass: float, sex: str) -> dict:
-    """The navigation suite's scenario ``name`` of ``seed``, walked by another character: its summary."""
+def _suite_scenario(name: str, seed: int) -> dict:
+    """The navigation suite's scenario document ``name`` of ``seed``."""
     from walker_addon.core.planner.suite import make_suite
 
-    entry = next(e for e in make_suite(seed) if e["name"] == name)
-    doc = dict(entry["scenario"])
+    return dict(next(e for e in make_suite(seed) if e["name"] == name)["scenario"])
+
+
+def _suite_walk(name: str, seed: int, height: float, mass: float, sex: str) -> dict:
+    """The navigation suite's scenario ``name`` of ``seed``, walked by another character: its summary."""
+    doc = _suite_scenario(name, seed)
     doc["walker"] = {**doc["walker"], "height_m": height, "mass_kg": mass, "sex": sex}
     return simulate(parse_scenario(doc)).summary
 
@@ -105,10 +109,8 @@ def test_the_swing_foot_passes_the_stance_leg_not_through_it(name):
     (controller.KEEP_OUT): below the knee the legs come no closer than 1.2 cm into each other (the real foot lags its
     path; 0.6 and 0.0 cm here). Frames at 100 fps; `benchmarks.leg_clearance` measures the whole suite."""
     from benchmarks.leg_clearance import closest, deepest_below_knee
-    from walker_addon.core.planner.suite import make_suite
 
-    entry = next(e for e in make_suite(0) if e["name"] == name)
-    res = simulate(parse_scenario({**entry["scenario"], "fps": 100}))
+    res = simulate(parse_scenario({**_suite_scenario(name, 0), "fps": 100}))
     assert res.summary["status"] == "reached", res.summary["message"]
     deepest, pair = deepest_below_knee(closest(res))
     assert deepest > -0.012, pair

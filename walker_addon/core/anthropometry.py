@@ -64,6 +64,11 @@ class Body:
     shoulder_below_neck: float  # shoulder joint centre below the trunk's top (C7)
 
     @property
+    def toe_ahead_of_ankle(self) -> float:
+        """Horizontal distance from the ankle joint centre to the toe edge of the sole."""
+        return self.foot_length - self.heel_behind_ankle
+
+    @property
     def hip_height(self) -> float:
         return self.ankle_height + self.shank.length + self.thigh.length
 

@@ -714,7 +714,7 @@ class WalkController:
         # a sole grown by half SOLE_GAP: behind and ahead of the ankle, to each side, and its circumscribed
         # circle's centre (ahead of the ankle) and radius
         back = body.heel_behind_ankle + 0.5 * SOLE_GAP
-        front = body.foot_length - body.heel_behind_ankle + 0.5 * SOLE_GAP
+        front = body.toe_ahead_of_ankle + 0.5 * SOLE_GAP
         half = 0.5 * body.foot_width + 0.5 * SOLE_GAP
         self._sole_box = (back, front, half, 0.5 * (front - back), math.hypot(0.5 * (front + back), half))
         self._keep_r = body.shank.radius + KEEP_OUT_GAP  # KEEP_OUT: the stance ankle from the swing sole
@@ -722,7 +722,7 @@ class WalkController:
         # where the centre of pressure may go in a sole's frame: behind, ahead of the ankle and to each side
         self._cop_box = (
             body.heel_behind_ankle - SOLE_MARGIN,
-            body.foot_length - body.heel_behind_ankle - SOLE_MARGIN - 0.03,
+            body.toe_ahead_of_ankle - SOLE_MARGIN - 0.03,
             0.5 * body.foot_width - min(SOLE_MARGIN, SOLE_MARGIN_LAT_FR * 0.5 * body.foot_width),
         )
         # the planned roll ends at COP_TOE, or at the furthest the centre of pressure may go on a shorter sole (the
@@ -1026,11 +1026,13 @@ class WalkController:
         self.scale_now += max(-SCALE_RATE * dt, min(SCALE_RATE * dt, k_want - self.scale_now))
         steady = straight and abs(want - self.speed) < 0.05 and d_cmd < 0.01 * dt
         self._last_cmd_speed = cmd.speed_mps
-        if self._fresh_start and not steady and self.steady_s >= FF_STEADY_START_S:
-            self._fresh_start = False  # walked steadily after the start, and no longer
+        if (
+            cmd.stop
+            or (tel.phase == "walk" and not straight)
+            or (not steady and self.steady_s >= FF_STEADY_START_S)
+        ):
+            self._fresh_start = False  # stopped, turned, or walked steadily after the start and no longer
         self.steady_s = self.steady_s + dt if steady else 0.0
-        if cmd.stop or (tel.phase == "walk" and not straight):
-            self._fresh_start = False
         ff_want = 1.0 if self.steady_s >= (FF_STEADY_START_S if self._fresh_start else FF_STEADY_S) else 0.0
         self.ff_now += max(-FF_RATE * dt, min(FF_RATE * dt, ff_want - self.ff_now))
         # ... and not while the body has been thrown off its path (a push: the step hurries), at once
@@ -1760,7 +1762,7 @@ class WalkController:
             # a hurried step (or the next, HURRIED_LEVEL_S): the sole is carried level, its toes never down
             th = 0.0
         h = self.b.ankle_height
-        toe = self.b.foot_length - self.b.heel_behind_ankle
+        toe = self.b.toe_ahead_of_ankle
         heel = self.b.heel_behind_ankle
         room = z_ankle - SWING_SOLE_GAP
         # with the push-off, the real foot too (it lags the plan)
@@ -1860,7 +1862,7 @@ class WalkController:
 
     def _toe_pivot(self, f: Foot, th: float) -> tuple[float, float, float, float, float]:
         """Ankle pose of a foot rotated by ``th`` (heel up) about its toe edge on the ground."""
-        toe = self.b.foot_length - self.b.heel_behind_ankle
+        toe = self.b.toe_ahead_of_ankle
         h = self.b.ankle_height
         # ankle relative to the toe edge: (-toe, h) in the foot's sagittal plane; rotate by th (heel up)
         ax = -toe * math.cos(th) + h * math.sin(th)
@@ -1915,11 +1917,7 @@ class WalkController:
         side = 1.0 if sw == "l" else -1.0  # a left swing foot keeps to the left of a right stance foot
         rel = yaw - st.yaw
         cr, sr = math.cos(rel), math.sin(rel)
-        heel, toe, hw = (
-            self.b.heel_behind_ankle,
-            self.b.foot_length - self.b.heel_behind_ankle,
-            0.5 * self.b.foot_width,
-        )
+        heel, toe, hw = self.b.heel_behind_ankle, self.b.toe_ahead_of_ankle, 0.5 * self.b.foot_width
         need = self._keep_r
         pts = (0.0, 0.5 * lean, lean)
 

@@ -329,6 +329,36 @@ def test_stands_still_after_stopping_at_the_goal():
     assert s["sim_time_s"] < 16.0
 
 
+def test_a_foot_sunk_to_its_ankle_is_not_a_fall():
+    """A fall is a body other than the feet on the floor. `benchmarks.stop_survey` draw 350, a 1.42 m, 119 kg man
+    asked for 1.39 m/s, lands his second step hard enough to sink the sole 2.9 cm into the floor's soft contact, as
+    deep as the underside of his ankle's joint sphere (a geom of the foot): that counted as a fall. He walks on to his
+    goal; a foot's geoms are told apart from the rest."""
+    import mujoco
+
+    from benchmarks.stop_survey import stop_scenario
+
+    sim = Simulation(parse_scenario(stop_scenario(350)))
+    m = sim.model
+    name = {g: mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in sim._foot_set}
+    assert sorted(name.values()) == ["ankle_l", "ankle_r"]
+    ankle_on_floor: list[float] = []
+    scan = sim._scan_contacts
+
+    def recorded():
+        c = scan()
+        d = sim.data
+        for g1, g2 in d.contact.geom[: d.ncon].tolist():
+            if sim.floor_gid in (g1, g2) and (g1 in name or g2 in name):
+                ankle_on_floor.append(sim.step * sim.dt)
+        return c
+
+    sim._scan_contacts = recorded
+    s = sim.run().summary
+    assert s["status"] == "reached" and not s["fell"], s["message"]
+    assert ankle_on_floor and ankle_on_floor[0] < 2.0  # it happened, in the second step
+
+
 @pytest.mark.parametrize("draw", [11, 161])
 def test_stands_as_soon_as_the_capture_point_is_inside_the_feet(draw):
     """`benchmarks.stop_survey` draws 11 (a 1.77 m, 97.5 kg woman) and 161 (a 1.62 m, 105 kg man) arrive at their goals

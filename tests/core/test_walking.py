@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 
+from walker_addon.core import controller
 from walker_addon.core.metrics import speed_note
 from walker_addon.core.navigation import NavCommand, StraightNavigator
 from walker_addon.core.scenario import parse_scenario
@@ -82,6 +83,37 @@ def test_gets_up_to_speed_within_a_few_steps(goal):
     assert res.com[i, 0] - res.com[0, 0] > 2.3
 
 
+@pytest.mark.parametrize("draw", [137, 258])
+def test_brisk_walking_waits_for_the_body(draw):
+    """`benchmarks.start_bench --random` draws 137 (a 1.74 m, 93 kg woman asked for 1.46 m/s with long strides and a
+    14 deg lean) and 258 (a 1.54 m, 49 kg man asked for 1.59 m/s) fell: she in her third step, 2.8 s in, he slowing
+    for his goal at 6.3 s. Setting off, the speed set point became brisk within the first step while the body walked
+    at 0.4-0.8 m/s, and with the brisk settings her second step landed 0.72 m ahead at 1.08 m/s and braked the body
+    to 0.5 m/s. The brisk settings now wait until the body walks at controller.FAST_BODY_FR of a brisk set point."""
+    from benchmarks.start_bench import random_start
+
+    sim = Simulation(parse_scenario(random_start(draw)))
+    ctl = sim.controller
+    gate: list[
+        tuple[float, float, bool]
+    ] = []  # time, the body's speed over the set point's, brisk settings on
+    update = ctl.update
+
+    def recorded(m, cmd, dt):
+        q = update(m, cmd, dt)
+        if ctl.speed > controller.FAST_VHAT0 * ctl.v_unit:
+            gate.append((m.t, math.hypot(m.com_vel[0], m.com_vel[1]) / ctl.speed, ctl._fast > 0.0))
+        return q
+
+    ctl.update = recorded
+    s = sim.run().summary
+    assert s["status"] == "reached" and not s["fell"], s["message"]
+    # the brisk settings came in only after the body had walked at FAST_BODY_FR of the set point
+    first_on = next(i for i, g in enumerate(gate) if g[2])
+    assert any(r >= controller.FAST_BODY_FR for _, r, _ in gate[: first_on + 1])
+    assert gate[first_on][0] > gate[0][0]
+
+
 @pytest.mark.parametrize("seed", [0, 3])
 @pytest.mark.parametrize("height", [1.5, 1.9])
 @pytest.mark.parametrize("speed", [0.6, 1.0, 1.4])
@@ -130,7 +162,6 @@ def test_small_brisk_walker_slows_down_when_it_staggers(speed, mass, seed, monke
     swing foot's path as it was, controller.KEEP_OUT off; since session 31, with the start as it was: a first step in
     place after a 0.7 s weight shift, controller.START_*), and the walks as they are now must not stagger, fall or
     slow down either."""
-    from walker_addon.core import controller
 
     now = (controller.START_FR, controller.START_SHIFT_S)
     for wide_m in (controller.HURRY_WIDE_M, controller.HURRY_WIDE_M_STRAIGHT):

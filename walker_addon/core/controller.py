@@ -122,6 +122,7 @@ KEEP_OUT_GAP = SOLE_GAP
 KEEP_OUT_H = 0.15
 STEP_MARGIN = 0.096  # m: footsteps land this much short of where the pendulum says
 STEP_GAIN_FWD = 0.758  # share of the predicted capture-point error taken up by the next step
+XI_CAP_M: float | None = None
 STEP_GAIN_LAT = 0.9
 PATH_GAIN = 0.3  # share of the sideways drift off the walking line corrected per step
 K_SPEED = 0.141  # s: footstep shortening per m/s of missing speed
@@ -434,6 +435,16 @@ FAST_GAIN_FWD = 0.6
 FAST_MARGIN = 0.12
 FAST_K_SPEED = 0.1
 FAST_DIP_ACCEL = 0.35
+# ... but only once the body has walked at FAST_BODY_FR of a brisk set point since the set point was last below brisk
+# walking (standing, turning on the spot, slowing down; session 32). The brisk
+# settings are for a body already walking briskly; setting off, the set point reaches a brisk speed within the first
+# step while the body still walks at 0.4-0.8 m/s, and with the brisk forward gain the second step landed long for the
+# body's speed (0.72 m at 1.08 m/s): it braked the body to 0.5 m/s, and a 1.74 m, 93 kg woman asked for 1.46 m/s
+# with long strides fell in her third step (`benchmarks.start_bench --random 900` draw 137), as did a 1.54 m man at
+# 1.59 m/s slowing before his goal (draw 258). With 0.75 or 0.8 neither falls, the others the same; 0.7 let draw 137
+# fall (the body's speed touches it within the second step). Steady walks are the same (the gate opens within the
+# first steps and stays open while the set point stays brisk).
+FAST_BODY_FR = 0.75
 # The stance leg never pulls its foot up towards a pelvis that is higher than planned (after a landing that threw
 # the body up): its pelvis height target is at least the measured height less PZ_FOLLOW (m), up to the mid-stance
 # height. A leg can push on the ground but not pull on it; a position-controlled leg that shortens to bring the
@@ -816,6 +827,9 @@ class WalkController:
         self._cmd_held_s = 0.0
         self._l_pitch = 0.0
         self._v_fwd = 0.0
+        self._fast_gate = (
+            False  # the body has walked at FAST_BODY_FR of a brisk set point since it became brisk
+        )
         self._roll_prev: tuple[str, float, float] | None = None  # swing side, its hip roll from the IK, time
 
     # ------------------------------------------------------------------------------------------------
@@ -1003,6 +1017,10 @@ class WalkController:
         self.cmd_speed = self.speed
         # the set point never runs far ahead of the body: footsteps follow what the body can do
         v_body = math.hypot(m.com_vel[0], m.com_vel[1])
+        if self.speed < FAST_VHAT0 * self.v_unit:
+            self._fast_gate = False  # brisk walking again only once the body walks briskly (FAST_BODY_FR)
+        elif v_body >= FAST_BODY_FR * self.speed:
+            self._fast_gate = True
         self.speed = min(self.speed, v_body + SPEED_LEAD)
         if tel.phase == "stand":
             self.speed = 0.0
@@ -1310,6 +1328,10 @@ class WalkController:
             k_speed = mix(K_SPEED, FAST_K_SPEED, fast)
             mg = margin * min(1.0, max(0.0, vf) / 1.0) + k_speed * max(0.0, self.cmd_speed - vf)
             nominal.x, nominal.y = base[0] + dx - mg * mc0, base[1] + dy - mg * ms0
+            if XI_CAP_M is not None:
+                beyond = mc0 * (nominal.x - xi_T[0]) + ms0 * (nominal.y - xi_T[1]) + XI_CAP_M
+                if beyond > 0.0:
+                    nominal.x, nominal.y = nominal.x - beyond * mc0, nominal.y - beyond * ms0
             self._plan_shift = (dx, dy)
             # in single support the prediction holds: how far the footstep wanted lies beyond reach (SPOT_REACH_M)
             if tel.step_time > DS_LIFT * sp.double_support_s:
@@ -1446,7 +1468,10 @@ class WalkController:
         return self.ff_now * (1.0 - min(1.0, max(0.0, up)))
 
     def _fast_share(self) -> float:
-        """How much of the brisk-walking settings (FAST_*) are in use (0-1), from the speed set point."""
+        """How much of the brisk-walking settings (FAST_*) are in use (0-1), from the speed set point; none until
+        the body has caught up with it since it became brisk (FAST_BODY_FR)."""
+        if not self._fast_gate:
+            return 0.0
         v_hat = self.speed / self.v_unit
         return min(1.0, max(0.0, (v_hat - FAST_VHAT0) / FAST_RAMP))
 

@@ -252,6 +252,12 @@ class Simulation:
         self._views = (d.xpos, d.xmat, d.subtree_com, d.subtree_angmom, d.qpos, d.qvel, d.ctrl)
         self.sole_gids = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"sole_{s}") for s in "lr"}
         self.floor_gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        # the feet's other geoms (the ankles' joint spheres): on the floor they are the foot on the floor, not a fall
+        # (a heavy character's hard landing sinks the sole into the soft contact as deep as the sphere's underside)
+        feet = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"foot_{s}") for s in "lr"}
+        self._foot_set = frozenset(
+            g for g in range(m.ngeom) if int(m.geom_bodyid[g]) in feet and g not in self.sole_gids.values()
+        )
         self._obstacle_set = frozenset(_obstacle_geoms(m))
 
     def _refresh_working_set(self) -> None:
@@ -285,12 +291,13 @@ class Simulation:
         left = right = fell = hit = False
         if n:
             sl, sr, floor, obst = self.sole_gids["l"], self.sole_gids["r"], self.floor_gid, self._obstacle_set
+            foot = self._foot_set
             for g1, g2 in d.contact.geom[:n].tolist():
                 if g1 == sl or g2 == sl:
                     left = True
                 elif g1 == sr or g2 == sr:
                     right = True
-                elif g1 == floor or g2 == floor:
+                elif (g1 == floor or g2 == floor) and not (g1 in foot or g2 in foot):
                     fell = True
                 if obst and (g1 in obst or g2 in obst):
                     hit = True
@@ -303,7 +310,7 @@ class Simulation:
         return np.array([c[0], c[1]])
 
     def _check_contacts(self) -> bool:
-        """True if a body part other than the soles touches the floor (a fall); notes obstacle contact."""
+        """True if a body part other than the feet touches the floor (a fall); notes obstacle contact."""
         _, _, fell, hit = self._scan_contacts()
         if hit:
             self.collided = True

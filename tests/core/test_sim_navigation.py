@@ -386,16 +386,16 @@ def test_stands_as_soon_as_the_capture_point_is_inside_the_feet(draw):
     assert s["sim_time_s"] - s["time_to_goal_s"] < 8.0
 
 
-@pytest.mark.parametrize("draw", [11, 744, 301, 605])
+@pytest.mark.parametrize("draw", [11, 570, 301, 605])
 def test_a_wide_stance_at_the_goal_is_closed(draw):
-    """`benchmarks.stop_survey` draws 11 (a 1.77 m, 97.5 kg woman), 744, 301 and 605 arrive at their goals swaying,
+    """`benchmarks.stop_survey` draws 11 (a 1.77 m, 97.5 kg woman), 570, 301 and 605 arrive at their goals swaying,
     catch the sway with a wide closing step and would stand 1.6-2.9 hip widths apart at rest: the walk's last pose.
     Standing still with the feet that wide, the walker shifts its weight onto one foot and steps the other in beside
     it (controller.TIDY_*): all four stand 0.7-1.3 hip widths apart, 4.8-5.7 s after reaching the goal. (Until session
     30 the draws were 135, 161, 11, 81 and 530; since the swing foot keeps out of the stance leg, controller.KEEP_OUT,
     161, 81 and 530 come to rest 0.9-1.4 hip widths apart with no closing step, and 135 stands 3.4 apart, beyond
     TIDY_MAX_HW. Draw 278 sets off straight towards its goal, and since the quicker start, controller.START_*, it
-    arrives without a wide stance.)"""
+    arrives without a wide stance; since session 32, with the step hurried back while slowing down, so does 744.)"""
     from benchmarks.stop_survey import stance_width, stop_scenario
 
     sim = Simulation(parse_scenario(stop_scenario(draw)))

@@ -750,9 +750,10 @@ def test_slow_walk_pushed_from_the_front_steps_back_soon():
 def test_steps_hurry_when_the_body_runs_ahead_of_the_plan_or_behind_the_heel_walking_on():
     """controller.WalkController._hurry along the walk. From the forward error the stepping strategy last predicted
     (``_ahead``): none up to HURRY_FWD_L leg lengths, all of HURRY_FWD_RATE from HURRY_FWD_RAMP_L beyond. From the
-    capture point behind the stance heel: all of HURRY_BACK_RATE from HURRY_M behind it. Neither while slowing down
-    or stopping (the body runs ahead of the plan by design), nor standing; ahead of the plan only at the set point,
-    not speeding up."""
+    capture point behind the stance heel: all of HURRY_BACK_RATE from HURRY_M behind it, whatever the set point does
+    (since session 32 slowing down and stopped too: slowing for a goal the walker fell backwards). Ahead of the plan
+    neither while slowing down or stopping (the body runs ahead of the plan by design) nor standing; only at the set
+    point, not speeding up."""
     import dataclasses
 
     from walker_addon.core.controller import (
@@ -798,8 +799,12 @@ def test_steps_hurry_when_the_body_runs_ahead_of_the_plan_or_behind_the_heel_wal
         assert ctl._hurry(m) == pytest.approx(want, abs=1e-9), behind
     ctl.speed = 0.9  # speeding up: behind the heel all the same
     assert ctl._hurry(m) == pytest.approx(HURRY_BACK_RATE, abs=1e-9)
-    ctl.speed, ctl._want_mps = 1.0, 0.5  # slowing down
-    assert ctl._hurry(m) == 0.0
+    ctl.speed, ctl._want_mps = 1.0, 0.5  # slowing down: behind the heel all the same
+    assert ctl._hurry(m) == pytest.approx(HURRY_BACK_RATE, abs=1e-9)
+    ctl.speed = ctl._want_mps = 0.0  # stopped, stepping: the same
+    assert ctl._hurry(m) == pytest.approx(HURRY_BACK_RATE, abs=1e-9)
+    ctl.feet[st] = dataclasses.replace(ctl.feet[st], x=xi[0] + heel * c, y=xi[1] + heel * s)
+    assert ctl._hurry(m) == 0.0  # up to the heel, no hurry
 
 
 def _standing_pushed(walker: dict, force_y: float, t: float) -> dict:

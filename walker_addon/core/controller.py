@@ -122,7 +122,6 @@ KEEP_OUT_GAP = SOLE_GAP
 KEEP_OUT_H = 0.15
 STEP_MARGIN = 0.096  # m: footsteps land this much short of where the pendulum says
 STEP_GAIN_FWD = 0.758  # share of the predicted capture-point error taken up by the next step
-XI_CAP_M: float | None = None
 STEP_GAIN_LAT = 0.9
 PATH_GAIN = 0.3  # share of the sideways drift off the walking line corrected per step
 K_SPEED = 0.141  # s: footstep shortening per m/s of missing speed
@@ -188,6 +187,10 @@ HURRY_WIDE_M_STRAIGHT = 0.05
 # 160 -> 177 (1.75 m at 0.6 m/s 22 -> 36). In 36 walks nobody pushes (1.4-2.05 m at 0.8-1.6 m/s, seeds 0-1, 40 s)
 # the prediction was at most 0.036 leg lengths ahead; a stalled step of the shortest men at their fastest pace does
 # put the capture point behind the heel (docs/method.md, "Pushed along the walk").
+# Behind the stance heel, the step hurries slowing down, stopping and stepping in place too (session 32): slowing for
+# a goal, a step that landed beyond the capture point stopped the body short of it, and the other foot came back in
+# its own time, too late; falls backwards at the stop were most of those left in `benchmarks.stop_survey` and
+# `benchmarks.start_bench --random` (docs/method.md, "The falls left in the start and stop surveys").
 # Turning on the spot (session 26; the set point at rest, so neither of the above) the step hurries, at the same
 # rates, once the capture point is more than HURRY_SPOT_BACK_M behind the stance heel (fully HURRY_M beyond; in 80
 # unpushed turns of benchmarks.turn_survey it came within 1.1 cm of the heel) or ahead of the stance toes (it came
@@ -436,14 +439,14 @@ FAST_MARGIN = 0.12
 FAST_K_SPEED = 0.1
 FAST_DIP_ACCEL = 0.35
 # ... but only once the body has walked at FAST_BODY_FR of a brisk set point since the set point was last below brisk
-# walking (standing, turning on the spot, slowing down; session 32). The brisk
-# settings are for a body already walking briskly; setting off, the set point reaches a brisk speed within the first
-# step while the body still walks at 0.4-0.8 m/s, and with the brisk forward gain the second step landed long for the
-# body's speed (0.72 m at 1.08 m/s): it braked the body to 0.5 m/s, and a 1.74 m, 93 kg woman asked for 1.46 m/s
-# with long strides fell in her third step (`benchmarks.start_bench --random 900` draw 137), as did a 1.54 m man at
-# 1.59 m/s slowing before his goal (draw 258). With 0.75 or 0.8 neither falls, the others the same; 0.7 let draw 137
-# fall (the body's speed touches it within the second step). Steady walks are the same (the gate opens within the
-# first steps and stays open while the set point stays brisk).
+# walking (standing, turning on the spot, slowing down; session 32). The brisk settings are for a body already walking
+# briskly; setting off, the set point reaches a brisk speed within the first step while the body still walks at
+# 0.4-0.8 m/s, and with the brisk forward gain the second step landed long for the body's speed (0.72 m at 1.08 m/s):
+# it braked the body to 0.5 m/s, and a 1.74 m, 93 kg woman asked for 1.46 m/s with long strides fell in her third
+# step (`benchmarks.start_bench --random 900` draw 137), as did a 1.54 m man at 1.59 m/s slowing before his goal (draw
+# 258). With 0.75 or 0.8 neither falls, the others the same; 0.7 let draw 137 fall (the body's speed touches it within
+# the second step). Steady walks are the same (the gate opens within the first steps and stays open while the set
+# point stays brisk).
 FAST_BODY_FR = 0.75
 # The stance leg never pulls its foot up towards a pelvis that is higher than planned (after a landing that threw
 # the body up): its pelvis height target is at least the measured height less PZ_FOLLOW (m), up to the mid-stance
@@ -827,9 +830,8 @@ class WalkController:
         self._cmd_held_s = 0.0
         self._l_pitch = 0.0
         self._v_fwd = 0.0
-        self._fast_gate = (
-            False  # the body has walked at FAST_BODY_FR of a brisk set point since it became brisk
-        )
+        # the body has walked at FAST_BODY_FR of a brisk set point since the set point became brisk
+        self._fast_gate = False
         self._roll_prev: tuple[str, float, float] | None = None  # swing side, its hip roll from the IK, time
 
     # ------------------------------------------------------------------------------------------------
@@ -1328,10 +1330,6 @@ class WalkController:
             k_speed = mix(K_SPEED, FAST_K_SPEED, fast)
             mg = margin * min(1.0, max(0.0, vf) / 1.0) + k_speed * max(0.0, self.cmd_speed - vf)
             nominal.x, nominal.y = base[0] + dx - mg * mc0, base[1] + dy - mg * ms0
-            if XI_CAP_M is not None:
-                beyond = mc0 * (nominal.x - xi_T[0]) + ms0 * (nominal.y - xi_T[1]) + XI_CAP_M
-                if beyond > 0.0:
-                    nominal.x, nominal.y = nominal.x - beyond * mc0, nominal.y - beyond * ms0
             self._plan_shift = (dx, dy)
             # in single support the prediction holds: how far the footstep wanted lies beyond reach (SPOT_REACH_M)
             if tel.step_time > DS_LIFT * sp.double_support_s:
@@ -1396,13 +1394,19 @@ class WalkController:
         # ahead of the plan by design): the capture point ahead of the plan's (HURRY_FWD_*; the stepping strategy's
         # prediction, from the last tick), or behind the stance heel, where the swing foot steps back (HURRY_BACK_RATE)
         k_fwd = k_back = 0.0
+        # behind the stance heel, fully HURRY_M behind
+        behind = min(
+            1.0, max(0.0, (cy * (st.x - xi[0]) + sy * (st.y - xi[1]) - self.b.heel_behind_ankle) / HURRY_M)
+        )
         if 0.0 < self.speed <= self._want_mps:
             # ahead of the plan: only at the set point, not speeding up (it came 0.09 leg lengths ahead so)
             if self._want_mps - self.speed < 1e-9:
                 k_fwd = min(1.0, max(0.0, (self._ahead - HURRY_FWD_L * self.L) / (HURRY_FWD_RAMP_L * self.L)))
-            back = cy * (st.x - xi[0]) + sy * (st.y - xi[1]) - self.b.heel_behind_ankle
-            k_back = min(1.0, max(0.0, back / HURRY_M))
-        elif spot:
+            k_back = behind
+        elif not spot:
+            # slowing down, stopping or stepping in place, behind the stance heel all the same (session 32)
+            k_back = behind
+        else:
             # turning on the spot: the capture point more than HURRY_SPOT_BACK_M behind the stance heel, or ahead of
             # its toes
             ahead = cy * (xi[0] - st.x) + sy * (xi[1] - st.y)

@@ -359,6 +359,18 @@ def test_a_foot_sunk_to_its_ankle_is_not_a_fall():
     assert ankle_on_floor and ankle_on_floor[0] < 2.0  # it happened, in the second step
 
 
+@pytest.mark.parametrize("draw", [638, 684])
+def test_a_stop_that_falls_back_steps_back_in_time(draw):
+    """`benchmarks.stop_survey` draws 638 (a 1.52 m, 70 kg woman) and 684 (a 1.47 m, 100 kg man) fell backwards at their
+    goals: slowing down, a step landed beyond the capture point (638: 0.07 m beyond it at touch-down), the body stopped
+    short of it and fell back, and the other foot came back in its own time, 0.5 s, too late. Behind the stance heel
+    the step now hurries while slowing down and stepping in place too (controller._hurry, HURRY_BACK_RATE)."""
+    from benchmarks.stop_survey import stop_scenario
+
+    s = Simulation(parse_scenario(stop_scenario(draw))).run().summary
+    assert s["status"] == "reached" and s["message"].endswith("and stopped"), s["message"]
+
+
 @pytest.mark.parametrize("draw", [11, 161])
 def test_stands_as_soon_as_the_capture_point_is_inside_the_feet(draw):
     """`benchmarks.stop_survey` draws 11 (a 1.77 m, 97.5 kg woman) and 161 (a 1.62 m, 105 kg man) arrive at their goals

@@ -403,7 +403,7 @@ def test_a_wide_stance_at_the_goal_is_closed(draw):
     """`benchmarks.stop_survey` draws 11 (a 1.77 m, 97.5 kg woman), 570, 301 and 605 arrive at their goals swaying,
     catch the sway with a wide closing step and would stand 1.6-2.9 hip widths apart at rest: the walk's last pose.
     Standing still with the feet that wide, the walker shifts its weight onto one foot and steps the other in beside
-    it (controller.TIDY_*): all four stand 0.7-1.3 hip widths apart, 4.8-5.7 s after reaching the goal. (Until session
+    it (controller.TIDY_*): all four stand 0.7-1.2 hip widths apart, 4.7-5.3 s after reaching the goal. (Until session
     30 the draws were 135, 161, 11, 81 and 530; since the swing foot keeps out of the stance leg, controller.KEEP_OUT,
     161, 81 and 530 come to rest 0.9-1.4 hip widths apart with no closing step, and 135 stands 3.4 apart, beyond
     TIDY_MAX_HW. Draw 278 sets off straight towards its goal, and since the quicker start, controller.START_*, it

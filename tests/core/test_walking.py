@@ -94,9 +94,8 @@ def test_brisk_walking_waits_for_the_body(draw):
 
     sim = Simulation(parse_scenario(random_start(draw)))
     ctl = sim.controller
-    gate: list[
-        tuple[float, float, bool]
-    ] = []  # time, the body's speed over the set point's, brisk settings on
+    # time, the body's speed over the set point's, brisk settings on
+    gate: list[tuple[float, float, bool]] = []
     update = ctl.update
 
     def recorded(m, cmd, dt):

@@ -371,6 +371,19 @@ def test_a_stop_that_falls_back_steps_back_in_time(draw):
     assert s["status"] == "reached" and s["message"].endswith("and stopped"), s["message"]
 
 
+@pytest.mark.parametrize("draw", [527, 711])
+def test_stepping_in_place_after_a_stop_takes_up_a_backward_drift(draw):
+    """`benchmarks.start_bench --random` draws 527 (a 1.78 m, 46.5 kg man) and 711 (a 1.92 m, 100.5 kg woman) stopped at
+    their goals drifting backwards and stepped in place, each footstep taking up only STEP_GAIN_FWD (0.76) of the
+    drift: the foot landed ahead of the capture point and the drift went on at 0.1-0.2 m/s, step after step, until they
+    fell backwards at 15.8 and 14.0 s. With the speed set point at 0 the footstep now takes up STOP_GAIN_FWD of it."""
+    from benchmarks.start_bench import random_start
+
+    s = Simulation(parse_scenario(random_start(draw))).run().summary
+    assert s["status"] == "reached" and s["message"].endswith("and stopped"), s["message"]
+    assert s["sim_time_s"] - s["time_to_goal_s"] < 6.0
+
+
 @pytest.mark.parametrize("draw", [11, 161])
 def test_stands_as_soon_as_the_capture_point_is_inside_the_feet(draw):
     """`benchmarks.stop_survey` draws 11 (a 1.77 m, 97.5 kg woman) and 161 (a 1.62 m, 105 kg man) arrive at their goals
@@ -398,16 +411,17 @@ def test_stands_as_soon_as_the_capture_point_is_inside_the_feet(draw):
     assert s["sim_time_s"] - s["time_to_goal_s"] < 8.0
 
 
-@pytest.mark.parametrize("draw", [11, 570, 301, 605])
+@pytest.mark.parametrize("draw", [1097, 570, 301, 605])
 def test_a_wide_stance_at_the_goal_is_closed(draw):
-    """`benchmarks.stop_survey` draws 11 (a 1.77 m, 97.5 kg woman), 570, 301 and 605 arrive at their goals swaying,
+    """`benchmarks.stop_survey` draws 1097 (a 1.40 m, 80 kg woman), 570, 301 and 605 arrive at their goals swaying,
     catch the sway with a wide closing step and would stand 1.6-2.9 hip widths apart at rest: the walk's last pose.
     Standing still with the feet that wide, the walker shifts its weight onto one foot and steps the other in beside
-    it (controller.TIDY_*): all four stand 0.7-1.2 hip widths apart, 4.7-5.3 s after reaching the goal. (Until session
+    it (controller.TIDY_*): all four stand 0.7-1.2 hip widths apart, 5.1-5.8 s after reaching the goal. (Until session
     30 the draws were 135, 161, 11, 81 and 530; since the swing foot keeps out of the stance leg, controller.KEEP_OUT,
     161, 81 and 530 come to rest 0.9-1.4 hip widths apart with no closing step, and 135 stands 3.4 apart, beyond
     TIDY_MAX_HW. Draw 278 sets off straight towards its goal, and since the quicker start, controller.START_*, it
-    arrives without a wide stance; since session 32, with the step hurried back while slowing down, so does 744.)"""
+    arrives without a wide stance; since session 32, with the step hurried back while slowing down, so does 744, and
+    with the footstep taking up more of a drift after the stop, controller.STOP_GAIN_FWD, draw 11 stands 3.1 apart.)"""
     from benchmarks.stop_survey import stance_width, stop_scenario
 
     sim = Simulation(parse_scenario(stop_scenario(draw)))
@@ -419,15 +433,16 @@ def test_a_wide_stance_at_the_goal_is_closed(draw):
 
 
 def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
-    """Stop draw 11 (a 1.77 m, 97.5 kg woman) stands 2.6 hip widths apart. The weight shift before the closing step
-    used to drive the capture point onto the kept foot with a constant centre of pressure: the body left it at 0.28 m/s
-    and tipped out over that foot. The shift now moves the centre of mass along a minimum-jerk path that arrives at rest
+    """Stop draw 570 (a 1.85 m, 81 kg man) stands 2.3 hip widths apart (until session 32 the test walked draw 11, a
+    1.77 m, 97.5 kg woman standing 2.6 apart, who now stands wider than a closing step is taken from). The weight shift
+    before the closing step used to drive the capture point onto the kept foot with a constant centre of pressure: draw
+    11's body left it at 0.28 m/s and tipped out over that foot. The shift now moves the centre of mass along a minimum-jerk path that arrives at rest
     (controller.TIDY_SHIFT_S), and starts only once the body has been still on both feet (TIDY_SETTLE_S); the kept
     knee bends no further than TIDY_KNEE_MAX meanwhile."""
     from benchmarks.stop_survey import stop_scenario
     from walker_addon.core import controller as ctl_mod
 
-    sim = Simulation(parse_scenario(stop_scenario(11)))
+    sim = Simulation(parse_scenario(stop_scenario(570)))
     ctl = sim.controller
     update = ctl.update
     seen: dict[str, list[float]] = {"start": [], "end": [], "knee": []}

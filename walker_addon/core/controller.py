@@ -123,6 +123,14 @@ KEEP_OUT_H = 0.15
 STEP_MARGIN = 0.096  # m: footsteps land this much short of where the pendulum says
 STEP_GAIN_FWD = 0.758  # share of the predicted capture-point error taken up by the next step
 STEP_GAIN_LAT = 0.9
+# ... and STOP_GAIN_FWD of it once the speed set point is 0 (stopping, stepping in place; not turning on the spot) and the
+# capture point is behind the plan's (session 32). After a stop that left the body drifting backwards, the walker
+# stepped in place with each footstep taking up only 0.76 of the drift: the foot landed ahead of the capture point, so
+# the drift went on (0.1-0.2 m/s) step after step, the feet 0.3-0.7 m apart, until the walker fell backwards 2-8 s
+# after the stop (`benchmarks.start_bench --random 900` draws 527, 711; `benchmarks.stop_survey --first 800` 1590).
+# 0.9: the random starts fell 2 -> 0, the stop survey 2 -> 2, its fresh draws 2 -> 2; 1.0: 1, 2, 1 but 7 fresh draws
+# stood wider than 1.6 hip widths at rest against 2; 1.2: most of the backward falls came back.
+STOP_GAIN_FWD = 0.9
 PATH_GAIN = 0.3  # share of the sideways drift off the walking line corrected per step
 K_SPEED = 0.141  # s: footstep shortening per m/s of missing speed
 # m/s^2: the gait's speed set point rises at most ACCEL_HELD towards a commanded speed held constant for CMD_HELD_S
@@ -1320,7 +1328,11 @@ class WalkController:
             ef, el = mc0 * ex + ms0 * ey, -ms0 * ex + mc0 * ey
             self._ahead = ef  # how far the body runs ahead of the plan: the step hurries (_hurry)
             fast = self._fast
-            ef *= mix(STEP_GAIN_FWD, FAST_GAIN_FWD, fast)
+            # stopped or stepping in place (not turning on the spot), the body behind the plan: more of it (STOP_GAIN_FWD)
+            g_fwd = mix(STEP_GAIN_FWD, FAST_GAIN_FWD, fast)
+            if self.speed <= 0.0 and ef < 0.0 and not self._on_spot():
+                g_fwd = STOP_GAIN_FWD
+            ef *= g_fwd
             el *= STEP_GAIN_LAT
             dx, dy = mc0 * ef - ms0 * el, ms0 * ef + mc0 * el
             # and a little short of it: the capture point must stay ahead of the next sole's heel whatever

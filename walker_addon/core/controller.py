@@ -123,8 +123,8 @@ KEEP_OUT_H = 0.15
 STEP_MARGIN = 0.096  # m: footsteps land this much short of where the pendulum says
 STEP_GAIN_FWD = 0.758  # share of the predicted capture-point error taken up by the next step
 STEP_GAIN_LAT = 0.9
-# ... and STOP_GAIN_FWD of it once the speed set point is 0 (stopping, stepping in place; not turning on the spot) and the
-# capture point is behind the plan's (session 32). After a stop that left the body drifting backwards, the walker
+# The forward share is STOP_GAIN_FWD, not STEP_GAIN_FWD, once the speed set point is 0 (stopping, stepping in place; not
+# turning on the spot) and the capture point is behind the plan's (session 32). After a stop that left the body drifting backwards, the walker
 # stepped in place with each footstep taking up only 0.76 of the drift: the foot landed ahead of the capture point, so
 # the drift went on (0.1-0.2 m/s) step after step, the feet 0.3-0.7 m apart, until the walker fell backwards 2-8 s
 # after the stop (`benchmarks.start_bench --random 900` draws 527, 711; `benchmarks.stop_survey --first 800` 1590).

@@ -1406,25 +1406,22 @@ class WalkController:
         # ahead of the plan by design): the capture point ahead of the plan's (HURRY_FWD_*; the stepping strategy's
         # prediction, from the last tick), or behind the stance heel, where the swing foot steps back (HURRY_BACK_RATE)
         k_fwd = k_back = 0.0
-        # behind the stance heel, fully HURRY_M behind
-        behind = min(
-            1.0, max(0.0, (cy * (st.x - xi[0]) + sy * (st.y - xi[1]) - self.b.heel_behind_ankle) / HURRY_M)
-        )
-        if 0.0 < self.speed <= self._want_mps:
+        # how far the capture point is behind the stance heel (negative: ahead of it)
+        back = cy * (st.x - xi[0]) + sy * (st.y - xi[1]) - self.b.heel_behind_ankle
+        at_set_point = 0.0 < self.speed <= self._want_mps
+        if at_set_point or not spot:
+            # behind the heel, fully HURRY_M behind: walking on, and (session 32) slowing down, stopping or stepping
+            # in place too
+            k_back = min(1.0, max(0.0, back / HURRY_M))
             # ahead of the plan: only at the set point, not speeding up (it came 0.09 leg lengths ahead so)
-            if self._want_mps - self.speed < 1e-9:
+            if at_set_point and self._want_mps - self.speed < 1e-9:
                 k_fwd = min(1.0, max(0.0, (self._ahead - HURRY_FWD_L * self.L) / (HURRY_FWD_RAMP_L * self.L)))
-            k_back = behind
-        elif not spot:
-            # slowing down, stopping or stepping in place, behind the stance heel all the same (session 32)
-            k_back = behind
         else:
             # turning on the spot: the capture point more than HURRY_SPOT_BACK_M behind the stance heel, or ahead of
             # its toes
             ahead = cy * (xi[0] - st.x) + sy * (xi[1] - st.y)
-            heel = self.b.heel_behind_ankle
-            k_back = min(1.0, max(0.0, (-ahead - heel - HURRY_SPOT_BACK_M) / HURRY_M))
-            k_fwd = min(1.0, max(0.0, (ahead - (self.b.foot_length - heel)) / HURRY_M))
+            k_back = min(1.0, max(0.0, (back - HURRY_SPOT_BACK_M) / HURRY_M))
+            k_fwd = min(1.0, max(0.0, (ahead - self.b.toe_ahead_of_ankle) / HURRY_M))
             # or the footstep that would catch it beyond the sideways reach (SPOT_REACH_M)
             k_side = max(k_side, min(1.0, max(0.0, (self._beyond_reach - SPOT_REACH_M) / HURRY_M)))
         k = max(HURRY_RATE * k_out, k_side, HURRY_FWD_RATE * k_fwd, HURRY_BACK_RATE * k_back)

@@ -76,6 +76,12 @@ TIP_SETTLE_MAX_S = 2.0
 START_YAW_RPS = 0.5
 
 
+def _pursuit_curvature(phi: float, dist: float) -> float:
+    """The curvature (1/m) of the arc that reaches a point at bearing ``phi`` (rad) and distance ``dist`` (m; taken
+    as at least 0.3) from the walker heading straight on: pure pursuit."""
+    return 2.0 * math.sin(phi) / max(dist, 0.3)
+
+
 @dataclass(frozen=True)
 class WalkerLimits:
     """What the gait can follow. Speeds m/s, accelerations m/s^2, yaw rates rad/s, lengths m."""
@@ -590,7 +596,7 @@ class Navigator:
                 if abs(math.atan2(tx * cy - ty * cx, tx * cx + ty * cy)) < LOOKAHEAD_BEND_RAD:
                     rel = world_to_walker(far, p, heading_rad)
                     phi, dist_t = math.atan2(rel[1], rel[0]), math.hypot(rel[0], rel[1])
-            kappa = 2.0 * math.sin(phi) / max(dist_t, 0.3)
+            kappa = _pursuit_curvature(phi, dist_t)
             w = max(-w_lim, min(w_lim, max(v_now, 0.1) * kappa))
             if self._from_rest:
                 # setting off from standing at the gait's start speed (WalkerLimits.start_mps), less where the
@@ -598,7 +604,7 @@ class Navigator:
                 # the lookahead of that speed)
                 v0 = lim.start_mps
                 rel0 = world_to_walker(self._lookahead_point(0.6 + 0.5 * v0)[0], p, heading_rad)
-                k0 = 2.0 * math.sin(math.atan2(rel0[1], rel0[0])) / max(math.hypot(rel0[0], rel0[1]), 0.3)
+                k0 = _pursuit_curvature(math.atan2(rel0[1], rel0[0]), math.hypot(rel0[0], rel0[1]))
                 self._start_v = v0 * max(0.0, 1.0 - v0 * abs(k0) / START_YAW_RPS)
         return self._out(v_des, w, mode, dt, v_now)
 

@@ -411,17 +411,19 @@ def test_stands_as_soon_as_the_capture_point_is_inside_the_feet(draw):
     assert s["sim_time_s"] - s["time_to_goal_s"] < 8.0
 
 
-@pytest.mark.parametrize("draw", [1097, 570, 301, 605])
+@pytest.mark.parametrize("draw", [1097, 536, 301, 605])
 def test_a_wide_stance_at_the_goal_is_closed(draw):
-    """`benchmarks.stop_survey` draws 1097 (a 1.40 m, 80 kg woman), 570, 301 and 605 arrive at their goals swaying,
-    catch the sway with a wide closing step and would stand 1.6-2.9 hip widths apart at rest: the walk's last pose.
+    """`benchmarks.stop_survey` draws 1097 (a 1.40 m, 80 kg woman), 536, 301 and 605 arrive at their goals swaying,
+    catch the sway with a wide closing step and would stand 1.6-2.1 hip widths apart at rest: the walk's last pose.
     Standing still with the feet that wide, the walker shifts its weight onto one foot and steps the other in beside
-    it (controller.TIDY_*): all four stand 0.7-1.2 hip widths apart, 5.1-5.8 s after reaching the goal. (Until session
+    it (controller.TIDY_*): all four stand 0.7-1.1 hip widths apart, 5.2-5.8 s after reaching the goal. (Until session
     30 the draws were 135, 161, 11, 81 and 530; since the swing foot keeps out of the stance leg, controller.KEEP_OUT,
     161, 81 and 530 come to rest 0.9-1.4 hip widths apart with no closing step, and 135 stands 3.4 apart, beyond
     TIDY_MAX_HW. Draw 278 sets off straight towards its goal, and since the quicker start, controller.START_*, it
     arrives without a wide stance; since session 32, with the step hurried back while slowing down, so does 744, and
-    with the footstep taking up more of a drift after the stop, controller.STOP_GAIN_FWD, draw 11 stands 3.1 apart.)"""
+    with the footstep taking up more of a drift after the stop, controller.STOP_GAIN_FWD, draw 11 stands 3.1 apart;
+    since session 33, with the steering held after a wide hurried step, controller.STEER_HOLD_*, draw 570 comes to
+    rest 0.9 apart with no closing step, and draw 536, which stalled in its last curve and fell, reaches its goal.)"""
     from benchmarks.stop_survey import stance_width, stop_scenario
 
     sim = Simulation(parse_scenario(stop_scenario(draw)))
@@ -433,8 +435,9 @@ def test_a_wide_stance_at_the_goal_is_closed(draw):
 
 
 def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
-    """Stop draw 570 (a 1.85 m, 81 kg man) stands 2.3 hip widths apart (until session 32 the test walked draw 11, a
-    1.77 m, 97.5 kg woman standing 2.6 apart, who now stands wider than a closing step is taken from). The weight shift
+    """Stop draw 1173 (a 1.64 m, 84 kg woman) stands 2.3 hip widths apart (until session 32 the test walked draw 11, a
+    1.77 m, 97.5 kg woman standing 2.6 apart, who now stands wider than a closing step is taken from; in session 32
+    draw 570, who since session 33 comes to rest without a closing step). The weight shift
     before the closing step used to drive the capture point onto the kept foot with a constant centre of pressure: draw
     11's body left it at 0.28 m/s and tipped out over that foot. The shift now moves the centre of mass along a minimum-jerk path that arrives at rest
     (controller.TIDY_SHIFT_S), and starts only once the body has been still on both feet (TIDY_SETTLE_S); the kept
@@ -442,7 +445,7 @@ def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
     from benchmarks.stop_survey import stop_scenario
     from walker_addon.core import controller as ctl_mod
 
-    sim = Simulation(parse_scenario(stop_scenario(570)))
+    sim = Simulation(parse_scenario(stop_scenario(1173)))
     ctl = sim.controller
     update = ctl.update
     seen: dict[str, list[float]] = {"start": [], "end": [], "knee": []}

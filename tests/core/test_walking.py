@@ -709,6 +709,64 @@ def test_a_step_hurried_on_the_spot_holds_the_turn():
     assert ctl.cmd.yaw_rate_rps == 1.2 and ctl._spot_hold_until < m.t
 
 
+def test_the_contract_example_survives_its_push():
+    """CONTRACT.md's example scenario as written: the 1.75 m walker sets off towards its waypoint and is pushed to
+    its left with 350 N for 0.2 s at 3.0 s (70 N*s on 70 kg). The navigator steers back towards the route at up to
+    0.6 rad/s while the body flies on to the left; before session 33 the footsteps turned away from where the body
+    went (feet from 32 to -53 deg of yaw in 1.5 s), the sideways fall became a backward one and the walker fell at
+    5.02 s. Now a wide step's hurry holds the steering away from the body's motion (controller.STEER_HOLD_*), and it
+    reaches its goal and stops."""
+    import copy
+
+    from benchmarks.start_bench import CONTRACT_EXAMPLE
+
+    s = Simulation(parse_scenario(copy.deepcopy(CONTRACT_EXAMPLE))).run().summary
+    assert s["status"] == "reached", s["message"]
+
+
+def test_a_wide_step_hurried_while_steering_holds_the_steering_away_from_the_body():
+    """controller.WalkController walking and steering: a wide step's hurry of STEER_HOLD_K or more holds the steering
+    for STEER_HOLD_S. Held, a yaw rate that would turn the walker away from the way its centre of mass moves is not
+    followed; one towards it is; a turn on the spot is not held so (SPOT_HOLD_* instead)."""
+    import dataclasses
+
+    from walker_addon.core.controller import HURRY_M, HURRY_WIDE_M_TURN, STEER_HOLD_K, STEER_HOLD_S, Command
+
+    ctl, m = _controller_standing()
+    ctl.tel.phase = "walk"
+    ctl.speed = 0.8
+    ctl.cmd = Command(speed_mps=0.8, yaw_rate_rps=-0.3)
+    st = ctl.tel.stance
+    side = 1.0 if st == "r" else -1.0  # the swing side
+    xi = ctl._xi_measured(m)
+    yaw = ctl.feet[st].yaw
+    ny = (-math.sin(yaw), math.cos(yaw))  # the stance foot's left
+
+    def capture_point_out(by: float) -> None:
+        # the stance foot placed so that the capture point lies ``by`` beyond a step's width towards the swing side
+        lat = 2.0 * ctl.half_width + HURRY_WIDE_M_TURN + by
+        ctl.feet[st] = dataclasses.replace(
+            ctl.feet[st], x=xi[0] - side * lat * ny[0], y=xi[1] - side * lat * ny[1]
+        )
+
+    capture_point_out(0.8 * STEER_HOLD_K * HURRY_M)
+    assert ctl._hurry(m) == pytest.approx(0.8 * STEER_HOLD_K, abs=1e-9)
+    assert ctl._steer_hold_until < m.t  # under STEER_HOLD_K: steering goes on
+    capture_point_out(HURRY_M)
+    assert ctl._hurry(m) == pytest.approx(1.0)
+    assert ctl._steer_hold_until == pytest.approx(m.t + STEER_HOLD_S)
+    # the body moving to the walker's left: turning right (away) is held, turning left (towards it) is not
+    h = ctl.heading_des
+    m2 = dataclasses.replace(m, com_vel=(0.8 * math.cos(h + 0.5), 0.8 * math.sin(h + 0.5), 0.0))
+    ctl.update(m2, Command(speed_mps=0.8, yaw_rate_rps=-0.3), 0.012)
+    assert ctl.cmd.yaw_rate_rps == 0.0
+    ctl.update(m2, Command(speed_mps=0.8, yaw_rate_rps=0.3), 0.012)
+    assert ctl.cmd.yaw_rate_rps == 0.3
+    # a turn on the spot is not held so
+    ctl.update(m2, Command(speed_mps=0.0, yaw_rate_rps=-1.2), 0.012)
+    assert ctl.cmd.yaw_rate_rps == -1.2
+
+
 def _controller_standing():
     """The default walker's controller and its measured state, standing at the start (for calling its parts)."""
     sim = Simulation(parse_scenario({"version": 1, "walker": {"speed_mps": 1.0}, "max_time_s": 0.1}))

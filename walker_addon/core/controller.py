@@ -228,6 +228,17 @@ SPOT_REACH_M = 0.0
 SPOT_HOLD_K = 0.5
 SPOT_HOLD_S = 1.0
 SPOT_HOLD_CANCEL_MPS = 0.05
+# Pushed sideways while steering (session 33). The contract's example scenario, pushed to the walker's left with 350 N
+# at 3.0 s as it sets off towards its waypoint, fell at 5.02 s: the navigator steered back towards the route at 0.6
+# rad/s while the body flew on to the left at 1.5 m/s, so each footstep turned further away from where the body went
+# (the feet turned from 32 to -53 deg of yaw within 1.5 s) and the sideways fall became a fall backwards, where the
+# footsteps reach least. Now a wide step hurried by STEER_HOLD_K or more (walking, not on the spot) holds the steering
+# for STEER_HOLD_S (from the last such tick): the walker turns no further away from the way its centre of mass moves
+# (a yaw rate towards it is still followed); not in a stop or a turn on the spot. Straight walks
+# never steer and are the same bit for bit; of 458 unpushed walks (the navigation suite's seeds 0-1, every 4th stop
+# draw, every 6th random start) 26 changed. docs/method.md, "Pushed sideways while steering".
+STEER_HOLD_K = 0.5
+STEER_HOLD_S = 1.0
 HURRY_FWD_L = 0.08
 HURRY_FWD_RAMP_L = 0.05
 HURRY_FWD_RATE = 1.0
@@ -801,6 +812,7 @@ class WalkController:
         # (_step_zmp; negative within it, or in double support)
         self._beyond_reach = -1.0
         self._spot_hold_until = -1.0  # s: until then a turn on the spot is held (SPOT_HOLD_*)
+        self._steer_hold_until = -1.0  # s: until then steering is held (STEER_HOLD_*)
         # closing a wide stance (TIDY_*): from its weight shift to its closing step's landing
         self._tidy = False
         self._tidied_at: float | None = None  # the stop (stopped_at) whose stance was closed
@@ -1008,6 +1020,11 @@ class WalkController:
             if cmd.speed_mps > SPOT_HOLD_CANCEL_MPS:
                 self._spot_hold_until = -1.0
             else:
+                cmd = replace(cmd, yaw_rate_rps=0.0, end_heading=None)
+        if m.t < self._steer_hold_until and not cmd.stop and cmd.speed_mps > SPOT_HOLD_CANCEL_MPS:
+            # pushed sideways while steering: no turning away from where the body goes (STEER_HOLD_*)
+            away = wrap(math.atan2(m.com_vel[1], m.com_vel[0]) - self.heading_des) * cmd.yaw_rate_rps < 0.0
+            if away:
                 cmd = replace(cmd, yaw_rate_rps=0.0, end_heading=None)
         self.cmd = cmd
         tel = self.tel
@@ -1379,7 +1396,8 @@ class WalkController:
         the stance foot, so that the stance foot can step out; or it runs far beyond a step's width towards the
         swing side, ahead of the step plan, or behind the stance heel: the foot that catches it lands sooner. On the
         spot, also once the footstep that would catch it lies beyond the sideways reach; a hurry there of SPOT_HOLD_K or
-        more holds the turn (sets ``_spot_hold_until``)."""
+        more holds the turn (sets ``_spot_hold_until``), and walking a wide step's hurry of STEER_HOLD_K or more holds
+        the steering (``_steer_hold_until``)."""
         st = self.feet[self.tel.stance]
         xi = self._xi_measured(m)
         side = 1.0 if self.tel.stance == "r" else -1.0  # the swing side, in the stance foot's lateral axis
@@ -1427,6 +1445,8 @@ class WalkController:
         k = max(HURRY_RATE * k_out, k_side, HURRY_FWD_RATE * k_fwd, HURRY_BACK_RATE * k_back)
         if spot and k >= SPOT_HOLD_K:
             self._spot_hold_until = m.t + SPOT_HOLD_S
+        elif not spot and k_side >= STEER_HOLD_K:
+            self._steer_hold_until = m.t + STEER_HOLD_S  # walking: the steering held (STEER_HOLD_*)
         return k
 
     def _heel_rise_max(self) -> float:

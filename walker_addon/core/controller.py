@@ -234,9 +234,9 @@ SPOT_HOLD_CANCEL_MPS = 0.05
 # (the feet turned from 32 to -53 deg of yaw within 1.5 s) and the sideways fall became a fall backwards, where the
 # footsteps reach least. Now a wide step hurried by STEER_HOLD_K or more (walking, not on the spot) holds the steering
 # for STEER_HOLD_S (from the last such tick): the walker turns no further away from the way its centre of mass moves
-# (a yaw rate towards it is still followed); not in a stop or a turn on the spot. Straight walks
-# never steer and are the same bit for bit; of 458 unpushed walks (the navigation suite's seeds 0-1, every 4th stop
-# draw, every 6th random start) 26 changed. docs/method.md, "Pushed sideways while steering".
+# (a yaw rate towards it is still followed); not in a stop or a turn on the spot. Straight walks never steer and are
+# the same bit for bit; of 458 unpushed walks (the navigation suite's seeds 0-1, every 4th stop draw, every 6th random
+# start) the hold acted in 26. docs/method.md, "Pushed sideways while steering".
 STEER_HOLD_K = 0.5
 STEER_HOLD_S = 1.0
 HURRY_FWD_L = 0.08

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import copy
 import multiprocessing as mp
+import statistics
 from typing import Any
 
 from benchmarks.start_bench import CONTRACT_EXAMPLE
@@ -58,7 +59,7 @@ def main() -> None:
     reached = [ttg for status, ttg in rows.values() if status == "reached"]
     line = f"reached {len(reached)}/{len(rows)}"
     if reached:
-        line += f"; time to the goal median {sorted(reached)[len(reached) // 2]:.2f} s"
+        line += f"; time to the goal median {statistics.median(reached):.2f} s"
     print(line)
 
 

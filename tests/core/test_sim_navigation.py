@@ -435,9 +435,10 @@ def test_a_wide_stance_at_the_goal_is_closed(draw):
 
 
 def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
-    """Stop draw 1173 (a 1.64 m, 84 kg woman) stands 2.3 hip widths apart (until session 32 the test walked draw 11, a
-    1.77 m, 97.5 kg woman standing 2.6 apart, who now stands wider than a closing step is taken from; in session 32
-    draw 570, who since session 33 comes to rest without a closing step). The weight shift
+    """Stop draw 1264 (a 1.51 m, 88 kg woman) comes to rest with her feet wide apart (until session 32 the test walked
+    draw 11, a 1.77 m, 97.5 kg woman standing 2.6 apart, who now stands wider than a closing step is taken from; in
+    session 32 draw 570, who since session 33 comes to rest without a closing step; in session 33 draw 1173, who since
+    session 34 does too). The weight shift
     before the closing step used to drive the capture point onto the kept foot with a constant centre of pressure: draw
     11's body left it at 0.28 m/s and tipped out over that foot. The shift now moves the centre of mass along a minimum-jerk path that arrives at rest
     (controller.TIDY_SHIFT_S), and starts only once the body has been still on both feet (TIDY_SETTLE_S); the kept
@@ -445,7 +446,7 @@ def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
     from benchmarks.stop_survey import stop_scenario
     from walker_addon.core import controller as ctl_mod
 
-    sim = Simulation(parse_scenario(stop_scenario(1173)))
+    sim = Simulation(parse_scenario(stop_scenario(1264)))
     ctl = sim.controller
     update = ctl.update
     seen: dict[str, list[float]] = {"start": [], "end": [], "knee": []}

@@ -767,6 +767,60 @@ def test_a_wide_step_hurried_while_steering_holds_the_steering_away_from_the_bod
     assert ctl.cmd.yaw_rate_rps == -1.2
 
 
+def test_a_step_pushed_towards_the_stance_foot_lands_within_hurry_step_s():
+    """controller.WalkController walking: the capture point beyond the stance sole's outer edge (pushed towards the
+    stance foot, where the swing foot cannot step) hurries the step, fully HURRY_M beyond. The step's clock then runs
+    twice as fast, or, in a step planned longer than 2 x HURRY_STEP_S (a slow walk), T / HURRY_STEP_S times as fast:
+    fully hurried from its start, the step lands within HURRY_STEP_S (session 34; before, half its planned time,
+    0.33 s of a 0.65 s step)."""
+    import dataclasses
+
+    from walker_addon.core.controller import HURRY_M, HURRY_STEP_S, Command
+
+    ctl, m = _controller_standing()
+    ctl.tel.phase = "walk"
+    ctl.speed = 0.6
+    cmd = Command(speed_mps=0.6, yaw_rate_rps=0.0)
+    ctl.cmd = cmd
+    st = ctl.tel.stance
+    side = 1.0 if st == "r" else -1.0  # the swing side
+    xi = ctl._xi_measured(m)
+    yaw = ctl.feet[st].yaw
+    ny = (-math.sin(yaw), math.cos(yaw))  # the stance foot's left
+    # the stance foot placed so that the capture point lies HURRY_M beyond its outer edge
+    lat = 0.5 * ctl.b.foot_width + HURRY_M
+    ctl.feet[st] = dataclasses.replace(
+        ctl.feet[st], x=xi[0] + side * lat * ny[0], y=xi[1] + side * lat * ny[1]
+    )
+    assert ctl._hurry(m) == pytest.approx(1.0)
+    assert ctl._hurry_out == pytest.approx(1.0)
+    dt = 0.012
+    plan = ctl._adapted_plan(0.6)
+    for T, rate in ((0.65, 0.65 / HURRY_STEP_S), (0.5, max(2.0, 0.5 / HURRY_STEP_S)), (0.4, 2.0)):
+        ctl.tel.plan = dataclasses.replace(plan, step_time_s=T, double_support_s=0.2 * T)
+        ctl.tel.step_time = 0.05
+        ctl.update(m, cmd, dt)
+        assert ctl.tel.phase == "walk" and ctl.tel.stance == st  # no touch-down yet
+        assert ctl.tel.step_time - 0.05 == pytest.approx(rate * dt), T
+    # the capture point back over the sole: no hurry, the clock at its own pace
+    ctl.feet[st] = dataclasses.replace(ctl.feet[st], x=xi[0], y=xi[1])
+    ctl.tel.step_time = 0.05
+    ctl.update(m, cmd, dt)
+    assert ctl._hurry_out == 0.0 and ctl.tel.step_time - 0.05 == pytest.approx(dt)
+
+
+@pytest.mark.parametrize(("t", "side", "force"), [(9.45, "+y", 100.0), (9.45, "-y", 150.0)])
+def test_slow_short_walker_pushed_towards_its_stance_foot_steps_in_time(t, side, force):
+    """The 1.5 m, 51 kg walker at 0.8 m/s (its steps planned 0.65 s long) pushed sideways for 0.2 s: the step that had
+    to land beside the stance foot, so that the stance foot could step out, hurried at twice its pace (0.33 s) and the
+    walker fell after each of these pushes. Fully hurried, that step now lands within 0.3 s (controller.HURRY_STEP_S):
+    ``benchmarks.push_grid --height 1.5 --speed 0.8 --at 9`` 14 -> 15 of 24 (this grid's push at 9.0 s of 100 N to the
+    walker's right is now one it falls after; docs/method.md)."""
+    from benchmarks.push_grid import run_push
+
+    assert run_push((1.5, 0.8, t, side, force, "none", 5.0, 0.0)), f"fell after the push at {t:.2f} s"
+
+
 def _controller_standing():
     """The default walker's controller and its measured state, standing at the start (for calling its parts)."""
     sim = Simulation(parse_scenario({"version": 1, "walker": {"speed_mps": 1.0}, "max_time_s": 0.1}))

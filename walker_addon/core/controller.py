@@ -246,6 +246,16 @@ HURRY_BACK_RATE = 1.0
 STRAIGHT_YAW_RPS = 0.02
 HURRY_M = 0.05
 LAT_MAX = 0.65
+# Pushed towards the stance foot in a slow walk (session 34), the step that must land beside the stance foot took half
+# its planned time even fully hurried: 0.33 s of a 0.65 s step at 0.5-0.9 m/s, while the body flew on sideways at up
+# to 1.1 m/s (traced on CONTRACT.md's example pushed at 2.6 s: the walker side-stepped at 1.1 m/s for 2 s, its wide
+# steps at LAT_MAX, and fell). Fully hurried, that step now lasts HURRY_STEP_S when that is shorter: steps planned
+# longer than 2 x HURRY_STEP_S (the default walker's are 0.65 s up to 0.9 m/s, 0.48 s in its 1.3 m/s walk). Quicker
+# steps, and the other hurries (the wide step, along the walk), are as before. 0.2 s sideways pushes of 100-200 N in
+# 21 grids of `benchmarks.push_grid` and `benchmarks.contract_pushes`: 429 -> 442 of 544 survived, no grid worse;
+# 0.22-0.28 s saved more (9-18 of 352) but threw CONTRACT.md's example itself. docs/method.md, "Pushed towards the
+# stance foot in a slow walk".
+HURRY_STEP_S = 0.3
 # Within HURRIED_LEVEL_S of a hurried step the swing foot's sole is carried level (no toes-down pitch through the
 # swing): a quick wide step with its toes down scraped the floor with the toe edge and landed short (session 21).
 # Sideways pushes of benchmarks.push_grid as above (360): 282 survived without it, 300 with it (299 with the toes
@@ -811,6 +821,7 @@ class WalkController:
         # m: how far the footstep the stepping strategy wants lies beyond the sideways reach, in single support
         # (_step_zmp; negative within it, or in double support)
         self._beyond_reach = -1.0
+        self._hurry_out = 0.0  # the hurry of a step pushed towards the stance foot (_hurry; HURRY_STEP_S)
         self._spot_hold_until = -1.0  # s: until then a turn on the spot is held (SPOT_HOLD_*)
         self._steer_hold_until = -1.0  # s: until then steering is held (STEER_HOLD_*)
         # closing a wide stance (TIDY_*): from its weight shift to its closing step's landing
@@ -1081,6 +1092,7 @@ class WalkController:
         ff_want = 1.0 if self.steady_s >= (FF_STEADY_START_S if self._fresh_start else FF_STEADY_S) else 0.0
         self.ff_now += max(-FF_RATE * dt, min(FF_RATE * dt, ff_want - self.ff_now))
         # ... and not while the body has been thrown off its path (a push: the step hurries), at once
+        self._hurry_out = 0.0
         hurry = self._hurry(m) if tel.phase == "walk" else 0.0  # used by the step's clock below too
         hurried = hurry > 0.0
         self._push_calm_s = 0.0 if hurried else self._push_calm_s + dt
@@ -1167,9 +1179,12 @@ class WalkController:
                 tel.step_index = 0
                 zmp = self.feet[tel.stance].cop()
         else:
-            tel.step_time += dt * (1.0 + hurry)
             sp = tel.plan or plan
             T = sp.step_time_s
+            if self._hurry_out > 0.0:
+                # pushed towards the stance foot: fully hurried, the step lands within HURRY_STEP_S (HURRY_STEP_S)
+                hurry = max(hurry, self._hurry_out * (T / HURRY_STEP_S - 1.0))
+            tel.step_time += dt * (1.0 + hurry)
             t_sw = T - sp.double_support_s
             u_sw = (tel.step_time - DS_LIFT * sp.double_support_s) / t_sw
             if tel.step_time >= T or (u_sw > EARLY_CONTACT_U and m.contact[other(tel.stance)]):
@@ -1442,7 +1457,8 @@ class WalkController:
             k_fwd = min(1.0, max(0.0, (ahead - self.b.toe_ahead_of_ankle) / HURRY_M))
             # or the footstep that would catch it beyond the sideways reach (SPOT_REACH_M)
             k_side = max(k_side, min(1.0, max(0.0, (self._beyond_reach - SPOT_REACH_M) / HURRY_M)))
-        k = max(HURRY_RATE * k_out, k_side, HURRY_FWD_RATE * k_fwd, HURRY_BACK_RATE * k_back)
+        self._hurry_out = HURRY_RATE * k_out  # (that step lands within HURRY_STEP_S: ``update``)
+        k = max(self._hurry_out, k_side, HURRY_FWD_RATE * k_fwd, HURRY_BACK_RATE * k_back)
         if spot and k >= SPOT_HOLD_K:
             self._spot_hold_until = m.t + SPOT_HOLD_S
         elif not spot and k_side >= STEER_HOLD_K:

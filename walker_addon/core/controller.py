@@ -821,7 +821,7 @@ class WalkController:
         # m: how far the footstep the stepping strategy wants lies beyond the sideways reach, in single support
         # (_step_zmp; negative within it, or in double support)
         self._beyond_reach = -1.0
-        self._hurry_out = 0.0  # the hurry of a step pushed towards the stance foot (_hurry; HURRY_STEP_S)
+        self._hurry_out = 0.0  # 0-1: the step pushed towards the stance foot (_hurry; HURRY_STEP_S)
         self._spot_hold_until = -1.0  # s: until then a turn on the spot is held (SPOT_HOLD_*)
         self._steer_hold_until = -1.0  # s: until then steering is held (STEER_HOLD_*)
         # closing a wide stance (TIDY_*): from its weight shift to its closing step's landing
@@ -1408,7 +1408,8 @@ class WalkController:
         """How much to hurry the step (0-1: the step's clock runs up to twice as fast) when pushed, walking straight
         or turning: the measured capture point has left the stance sole on its outer side (pushed towards the stance
         foot), where the swing foot cannot step (it does not cross the stance foot's line): it lands sooner, beside
-        the stance foot, so that the stance foot can step out; or it runs far beyond a step's width towards the
+        the stance foot, so that the stance foot can step out (in a slow walk within HURRY_STEP_S: ``_hurry_out``,
+        read by ``update``); or it runs far beyond a step's width towards the
         swing side, ahead of the step plan, or behind the stance heel: the foot that catches it lands sooner. On the
         spot, also once the footstep that would catch it lies beyond the sideways reach; a hurry there of SPOT_HOLD_K or
         more holds the turn (sets ``_spot_hold_until``), and walking a wide step's hurry of STEER_HOLD_K or more holds
@@ -1457,8 +1458,8 @@ class WalkController:
             k_fwd = min(1.0, max(0.0, (ahead - self.b.toe_ahead_of_ankle) / HURRY_M))
             # or the footstep that would catch it beyond the sideways reach (SPOT_REACH_M)
             k_side = max(k_side, min(1.0, max(0.0, (self._beyond_reach - SPOT_REACH_M) / HURRY_M)))
-        self._hurry_out = HURRY_RATE * k_out  # (that step lands within HURRY_STEP_S: ``update``)
-        k = max(self._hurry_out, k_side, HURRY_FWD_RATE * k_fwd, HURRY_BACK_RATE * k_back)
+        self._hurry_out = k_out  # (fully so, that step lands within HURRY_STEP_S: ``update``)
+        k = max(HURRY_RATE * k_out, k_side, HURRY_FWD_RATE * k_fwd, HURRY_BACK_RATE * k_back)
         if spot and k >= SPOT_HOLD_K:
             self._spot_hold_until = m.t + SPOT_HOLD_S
         elif not spot and k_side >= STEER_HOLD_K:

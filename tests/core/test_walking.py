@@ -672,8 +672,6 @@ def test_a_step_hurried_on_the_spot_holds_the_turn():
     more holds the turn for SPOT_HOLD_S: the next ticks ask for no turning (no footstep turned, no slow turn step),
     until the navigator asks for a forward speed above SPOT_HOLD_CANCEL_MPS; the rest of that turn is stepped at the
     gait's pace."""
-    import dataclasses
-
     from walker_addon.core.controller import (
         HURRY_M,
         SPOT_HOLD_CANCEL_MPS,
@@ -687,10 +685,8 @@ def test_a_step_hurried_on_the_spot_holds_the_turn():
     turn = Command(speed_mps=0.0, yaw_rate_rps=1.2)
     ctl.cmd = turn
     assert ctl._on_spot()
-    st = ctl.tel.stance
-    xi = ctl._xi_measured(m)
     # the capture point over the stance sole: no other hurry
-    ctl.feet[st] = dataclasses.replace(ctl.feet[st], x=xi[0], y=xi[1])
+    _stance_foot_beside_capture_point(ctl, m, 0.0)
     k_low = 0.8 * SPOT_HOLD_K
     for beyond, want in ((-0.2, 0.0), (SPOT_REACH_M, 0.0), (SPOT_REACH_M + k_low * HURRY_M, k_low)):
         ctl._beyond_reach = beyond
@@ -736,18 +732,10 @@ def test_a_wide_step_hurried_while_steering_holds_the_steering_away_from_the_bod
     ctl.tel.phase = "walk"
     ctl.speed = 0.8
     ctl.cmd = Command(speed_mps=0.8, yaw_rate_rps=-0.3)
-    st = ctl.tel.stance
-    side = 1.0 if st == "r" else -1.0  # the swing side
-    xi = ctl._xi_measured(m)
-    yaw = ctl.feet[st].yaw
-    ny = (-math.sin(yaw), math.cos(yaw))  # the stance foot's left
 
     def capture_point_out(by: float) -> None:
-        # the stance foot placed so that the capture point lies ``by`` beyond a step's width towards the swing side
-        lat = 2.0 * ctl.half_width + HURRY_WIDE_M_TURN + by
-        ctl.feet[st] = dataclasses.replace(
-            ctl.feet[st], x=xi[0] - side * lat * ny[0], y=xi[1] - side * lat * ny[1]
-        )
+        # the capture point ``by`` beyond a step's width towards the swing side
+        _stance_foot_beside_capture_point(ctl, m, 2.0 * ctl.half_width + HURRY_WIDE_M_TURN + by)
 
     capture_point_out(0.8 * STEER_HOLD_K * HURRY_M)
     assert ctl._hurry(m) == pytest.approx(0.8 * STEER_HOLD_K, abs=1e-9)
@@ -783,15 +771,8 @@ def test_a_step_pushed_towards_the_stance_foot_lands_within_hurry_step_s():
     cmd = Command(speed_mps=0.6, yaw_rate_rps=0.0)
     ctl.cmd = cmd
     st = ctl.tel.stance
-    side = 1.0 if st == "r" else -1.0  # the swing side
-    xi = ctl._xi_measured(m)
-    yaw = ctl.feet[st].yaw
-    ny = (-math.sin(yaw), math.cos(yaw))  # the stance foot's left
-    # the stance foot placed so that the capture point lies HURRY_M beyond its outer edge
-    lat = 0.5 * ctl.b.foot_width + HURRY_M
-    ctl.feet[st] = dataclasses.replace(
-        ctl.feet[st], x=xi[0] + side * lat * ny[0], y=xi[1] + side * lat * ny[1]
-    )
+    # the capture point HURRY_M beyond the stance sole's outer edge
+    _stance_foot_beside_capture_point(ctl, m, -(0.5 * ctl.b.foot_width + HURRY_M))
     assert ctl._hurry(m) == pytest.approx(1.0)
     assert ctl._hurry_out == pytest.approx(1.0)
     dt = 0.012
@@ -803,7 +784,7 @@ def test_a_step_pushed_towards_the_stance_foot_lands_within_hurry_step_s():
         assert ctl.tel.phase == "walk" and ctl.tel.stance == st  # no touch-down yet
         assert ctl.tel.step_time - 0.05 == pytest.approx(rate * dt), T
     # the capture point back over the sole: no hurry, the clock at its own pace
-    ctl.feet[st] = dataclasses.replace(ctl.feet[st], x=xi[0], y=xi[1])
+    _stance_foot_beside_capture_point(ctl, m, 0.0)
     ctl.tel.step_time = 0.05
     ctl.update(m, cmd, dt)
     assert ctl._hurry_out == 0.0 and ctl.tel.step_time - 0.05 == pytest.approx(dt)
@@ -819,6 +800,21 @@ def test_slow_short_walker_pushed_towards_its_stance_foot_steps_in_time(t, side,
     from benchmarks.push_grid import run_push
 
     assert run_push((1.5, 0.8, t, side, force, "none", 5.0, 0.0)), f"fell after the push at {t:.2f} s"
+
+
+def _stance_foot_beside_capture_point(ctl, m, lat: float) -> None:
+    """Moves the stance foot of controller ``ctl`` so that the capture point measured in ``m`` lies ``lat`` m from it
+    sideways, towards the swing side (negative: beyond its outer side)."""
+    import dataclasses
+
+    st = ctl.tel.stance
+    side = 1.0 if st == "r" else -1.0  # the swing side
+    xi = ctl._xi_measured(m)
+    yaw = ctl.feet[st].yaw
+    ny = (-math.sin(yaw), math.cos(yaw))  # the stance foot's left
+    ctl.feet[st] = dataclasses.replace(
+        ctl.feet[st], x=xi[0] - side * lat * ny[0], y=xi[1] - side * lat * ny[1]
+    )
 
 
 def _controller_standing():

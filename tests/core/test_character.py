@@ -4,7 +4,7 @@ import pytest
 
 from walker_addon.core.anthropometry import body_dimensions
 from walker_addon.core.character import BODIES, HINGES, MAX_TORQUE_NM, build_model, joint_kind, standing_qpos
-from walker_addon.core.scenario import WalkerParams
+from walker_addon.core.scenario import WalkerParams, parse_scenario
 
 CONTRACT_HINGES = [
     f"{j}_{s}_{a}" if a else f"{j}_{s}"
@@ -85,3 +85,25 @@ def test_signs_follow_the_contract():
     # mirrored roll: positive = away from the midline on both sides
     assert pos("shank_l", "hip_l_roll", 0.3)[0][1] > pos("shank_l", "hip_l_roll", 0.0)[0][1]
     assert pos("shank_r", "hip_r_roll", 0.3)[0][1] < pos("shank_r", "hip_r_roll", 0.0)[0][1]
+
+
+@pytest.mark.parametrize("h,mass,sex", [*CORNERS, (1.6, 95.0, "female"), (1.75, 90.0, "male")])
+def test_the_arms_hang_clear_of_the_trunk_and_hips_at_every_build(h, mass, sex):
+    """The trunk's radius grows with girth; the shoulders broaden with it (anthropometry.body_dimensions), so the arms
+    of heavy builds hang outside the trunk, as the default walker's do (before session 35 a 1.4 m, 100 kg man's upper
+    arms were 5.5 cm inside it, a 1.6 m, 95 kg woman's 3 cm). Measured in the pose the walker stands in."""
+    from walker_addon.core.simulation import Simulation
+
+    doc = {"version": 1, "walker": {"height_m": h, "mass_kg": mass, "sex": sex}, "max_time_s": 1.0}
+    sim = Simulation(parse_scenario(doc))
+    m, d = sim.model, sim.data
+    mujoco.mj_kinematics(m, d)
+    frame = np.zeros(6)
+    for s in "lr":
+        for arm, other in (
+            (f"upper_arm_{s}", "trunk"),
+            (f"elbow_{s}", "trunk"),
+            (f"forearm_{s}", f"hip_{s}"),
+        ):
+            gap = mujoco.mj_geomDistance(m, d, m.geom(arm).id, m.geom(other).id, 0.1, frame)
+            assert gap > 0.005, (arm, other, gap)

@@ -411,19 +411,21 @@ def test_stands_as_soon_as_the_capture_point_is_inside_the_feet(draw):
     assert s["sim_time_s"] - s["time_to_goal_s"] < 8.0
 
 
-@pytest.mark.parametrize("draw", [1097, 536, 301, 605])
+@pytest.mark.parametrize("draw", [109, 496, 1494])
 def test_a_wide_stance_at_the_goal_is_closed(draw):
-    """`benchmarks.stop_survey` draws 1097 (a 1.40 m, 80 kg woman), 536, 301 and 605 arrive at their goals swaying,
-    catch the sway with a wide closing step and would stand 1.6-2.1 hip widths apart at rest: the walk's last pose.
-    Standing still with the feet that wide, the walker shifts its weight onto one foot and steps the other in beside
-    it (controller.TIDY_*): all four stand 0.7-1.1 hip widths apart, 5.2-5.8 s after reaching the goal. (Until session
-    30 the draws were 135, 161, 11, 81 and 530; since the swing foot keeps out of the stance leg, controller.KEEP_OUT,
-    161, 81 and 530 come to rest 0.9-1.4 hip widths apart with no closing step, and 135 stands 3.4 apart, beyond
-    TIDY_MAX_HW. Draw 278 sets off straight towards its goal, and since the quicker start, controller.START_*, it
-    arrives without a wide stance; since session 32, with the step hurried back while slowing down, so does 744, and
-    with the footstep taking up more of a drift after the stop, controller.STOP_GAIN_FWD, draw 11 stands 3.1 apart;
-    since session 33, with the steering held after a wide hurried step, controller.STEER_HOLD_*, draw 570 comes to
-    rest 0.9 apart with no closing step, and draw 536, which stalled in its last curve and fell, reaches its goal.)"""
+    """`benchmarks.stop_survey` draws 109 (a 1.56 m, 90 kg woman), 496 and 1494 arrive at their goals swaying,
+    catch the sway with a wide closing step and would stand wider than 1.6 hip widths apart at rest: the walk's last
+    pose. Standing still with the feet that wide, the walker shifts its weight onto one foot and steps the other in
+    beside it (controller.TIDY_*): all three stand 1.1-1.3 hip widths apart, 5.4-5.8 s after reaching the goal. (Until
+    session 30 the draws were 135, 161, 11, 81 and 530; since the swing foot keeps out of the stance leg,
+    controller.KEEP_OUT, 161, 81 and 530 come to rest 0.9-1.4 hip widths apart with no closing step, and 135 stands 3.4
+    apart, beyond TIDY_MAX_HW. Draw 278 sets off straight towards its goal, and since the quicker start,
+    controller.START_*, it arrives without a wide stance; since session 32, with the step hurried back while slowing
+    down, so does 744, and with the footstep taking up more of a drift after the stop, controller.STOP_GAIN_FWD, draw 11
+    stands 3.1 apart; since session 33, with the steering held after a wide hurried step, controller.STEER_HOLD_*, draw
+    570 comes to rest 0.9 apart with no closing step. Until session 35 the draws were 1097, 536, 301 and 605: heavy
+    builds, whose walks went another way when their shoulders broadened with girth, anthropometry.body_dimensions, and
+    who now come to rest 0.8-1.0 hip widths apart with no closing step.)"""
     from benchmarks.stop_survey import stance_width, stop_scenario
 
     sim = Simulation(parse_scenario(stop_scenario(draw)))
@@ -435,10 +437,11 @@ def test_a_wide_stance_at_the_goal_is_closed(draw):
 
 
 def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
-    """Stop draw 1264 (a 1.51 m, 88 kg woman) comes to rest with her feet wide apart (until session 32 the test walked
+    """Stop draw 109 (a 1.56 m, 90 kg woman) comes to rest with her feet wide apart (until session 32 the test walked
     draw 11, a 1.77 m, 97.5 kg woman standing 2.6 apart, who now stands wider than a closing step is taken from; in
     session 32 draw 570, who since session 33 comes to rest without a closing step; in session 33 draw 1173, who since
-    session 34 does too). The weight shift
+    session 34 does too; in session 34 draw 1264, who since the shoulders broadened with girth in session 35 does too).
+    The weight shift
     before the closing step used to drive the capture point onto the kept foot with a constant centre of pressure: draw
     11's body left it at 0.28 m/s and tipped out over that foot. The shift now moves the centre of mass along a minimum-jerk path that arrives at rest
     (controller.TIDY_SHIFT_S), and starts only once the body has been still on both feet (TIDY_SETTLE_S); the kept
@@ -446,7 +449,7 @@ def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
     from benchmarks.stop_survey import stop_scenario
     from walker_addon.core import controller as ctl_mod
 
-    sim = Simulation(parse_scenario(stop_scenario(1264)))
+    sim = Simulation(parse_scenario(stop_scenario(109)))
     ctl = sim.controller
     update = ctl.update
     seen: dict[str, list[float]] = {"start": [], "end": [], "knee": []}
@@ -473,13 +476,15 @@ def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
 
 
 def test_a_staggered_wide_stance_shifts_onto_the_rear_foot():
-    """Stop draw 251 (a 1.49 m, 53 kg woman) stands 2.7 hip widths apart with her feet staggered by 0.25 m. Shifting
-    her weight onto the nearer, front foot to close the stance, her rear ankle reached its dorsiflexion stop and could
-    not push her over the front foot: she rolled back and fell. With the feet staggered by more than
+    """Stop draw 1494 (a 1.52 m, 85 kg woman) stands wide with her feet staggered by 0.23 m. (Until session 35 the
+    test walked draw 251, a 1.49 m, 53 kg woman standing 2.7 hip widths apart with her feet staggered by 0.25 m, who
+    since then comes to rest without a closing step.) Shifting her weight onto the nearer, front foot to close the
+    stance, draw 251's rear ankle reached its dorsiflexion stop and could not push her over the front foot: she rolled
+    back and fell. With the feet staggered by more than
     controller.TIDY_STAGGER_M the weight now goes onto the rear foot, and the front foot steps back beside it."""
     from benchmarks.stop_survey import stop_scenario
 
-    sim = Simulation(parse_scenario(stop_scenario(251)))
+    sim = Simulation(parse_scenario(stop_scenario(1494)))
     ctl = sim.controller
     begin = ctl._begin_shift
     kept: list[float] = []

@@ -144,7 +144,7 @@ def test_small_character_is_not_thrown_up_by_its_landings(seed):
     assert abs(s["mean_speed_mps"] - 0.9) <= 0.05 * 0.9, s["mean_speed_mps"]
 
 
-@pytest.mark.parametrize(("speed", "mass", "seed"), [(1.2, 45.0, 12), (1.2, 72.0, 8)])
+@pytest.mark.parametrize(("speed", "mass", "seed"), [(1.2, 45.0, 23), (1.2, 72.0, 4)])
 def test_small_brisk_walker_slows_down_when_it_staggers(speed, mass, seed, monkeypatch):
     """The 1.4 m man near his fastest pace: a landing that throws the body sideways (over 0.11 sqrt(g x leg length),
     about 0.3 m/s) slows the set point for a while (controller.CAUTION_*), as people do when they stagger. Both walks
@@ -160,7 +160,8 @@ def test_small_brisk_walker_slows_down_when_it_staggers(speed, mass, seed, monke
     and 0-15: the cautions are walked here with the hurry as it was (monkeypatched; and, since session 30, with the
     swing foot's path as it was, controller.KEEP_OUT off; since session 31, with the start as it was: a first step in
     place after a 0.7 s weight shift, controller.START_*), and the walks as they are now must not stagger, fall or
-    slow down either."""
+    slow down either. (Until session 35 the seeds were 12 and 8; with the shoulders broadened with girth,
+    anthropometry.body_dimensions, those walks no longer stagger with the hurry as it was.)"""
 
     now = (controller.START_FR, controller.START_SHIFT_S)
     for wide_m in (controller.HURRY_WIDE_M, controller.HURRY_WIDE_M_STRAIGHT):

@@ -122,7 +122,8 @@ def body_dimensions(height_m: float, mass_kg: float, sex: str) -> Body:
         (pct("forearm") + pct("hand")) * fa_l
     )
     foot_l = L("foot")
-    r_scale = H / 1.75 * (M / 70.0 / (H / 1.75) ** 2) ** 0.5  # radii grow with girth (sqrt of BMI ratio)
+    girth = (M / 70.0 / (H / 1.75) ** 2) ** 0.5  # sqrt of the BMI over the default walker's (22.9)
+    r_scale = H / 1.75 * girth  # radii grow with girth
     return Body(
         height=H,
         mass=M,
@@ -142,6 +143,7 @@ def body_dimensions(height_m: float, mass_kg: float, sex: str) -> Body:
         ankle_height=ankle_h,
         heel_behind_ankle=0.23 * foot_l,
         hip_half_width=0.05 * H,
-        shoulder_half_width=0.1 * H,
+        # the shoulders broaden with girth as the trunk does, so that the arms hang clear of it
+        shoulder_half_width=0.1 * H * max(1.0, girth),
         shoulder_below_neck=0.03 * H,
     )

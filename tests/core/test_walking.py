@@ -803,6 +803,55 @@ def test_slow_short_walker_pushed_towards_its_stance_foot_steps_in_time(t, side,
     assert run_push((1.5, 0.8, t, side, force, "none", 5.0, 0.0)), f"fell after the push at {t:.2f} s"
 
 
+def test_a_stance_sole_rolling_onto_its_toes_is_turned_back_down():
+    """controller.WalkController._stance_ankle in single support: the capture-point law's torque for the centre of
+    pressure asked for; with the stance sole pitched toes down more than TIPTOE_DEADBAND (its heel up), the ankle
+    dorsiflexes more by TIPTOE_K x m g L per radian beyond, and not at all within the deadband."""
+    import dataclasses
+
+    from walker_addon.core.controller import TIPTOE_DEADBAND, TIPTOE_K
+
+    ctl, m = _controller_standing()
+    a = m.ankle_pos["l"]
+    yaw = ctl.feet["l"].yaw
+    ctl.zmp_now = (a[0] + 0.15 * math.cos(yaw), a[1] + 0.15 * math.sin(yaw))  # near the toe edge
+
+    def target(pitch: float) -> float:
+        q: dict[str, float] = {}
+        ctl._stance_ankle(q, dataclasses.replace(m, foot_pitch={"l": pitch, "r": 0.0}), "l")
+        return q["ankle_l_pitch"]
+
+    flat = target(0.0)
+    assert flat < m.joint_q["ankle_l_pitch"]  # plantarflexion: the pressure towards the toes
+    assert target(TIPTOE_DEADBAND - 0.01) == flat
+    for beyond in (0.1, 0.4):
+        extra = (target(TIPTOE_DEADBAND + beyond) - flat) * ctl.ankle_kp  # more dorsiflexion torque, N*m
+        assert extra == pytest.approx(TIPTOE_K * ctl._mgl * beyond, rel=1e-9)
+
+
+def test_a_walker_slowing_hard_stays_on_its_soles():
+    """`benchmarks.stop_survey` draw 742 (a 1.62 m, 82 kg man with long strides and an 11.5 deg lean) slows from
+    1.27 m/s towards his goal. His stance ankle asked for the pressure at the toe edge to brake, the sole tipped onto its
+    toes and rolled on to 85 deg, the body rose 15 cm and he fell at 15.2 s. Now a sole pitched beyond
+    controller.TIPTOE_DEADBAND is turned back down (TIPTOE_K): his soles pitch at most 0.5 rad in single support, and
+    he reaches his goal and stops."""
+    from benchmarks.stop_survey import stop_scenario
+
+    sim = Simulation(parse_scenario(stop_scenario(742)))
+    ctl = sim.controller
+    stance_ankle = ctl._stance_ankle
+    pitch: list[float] = []
+
+    def recorded(q, m, st):
+        pitch.append(m.foot_pitch[st])
+        stance_ankle(q, m, st)
+
+    ctl._stance_ankle = recorded
+    s = sim.run().summary
+    assert s["status"] == "reached" and s["message"].endswith("and stopped"), s["message"]
+    assert 0.3 < max(pitch) < 0.5  # tipped, and turned back
+
+
 def _stance_foot_beside_capture_point(ctl, m, lat: float) -> None:
     """Moves the stance foot of controller ``ctl`` so that the capture point measured in ``m`` lies ``lat`` m from it
     sideways, towards the swing side (negative: beyond its outer side)."""

@@ -572,6 +572,14 @@ STRIDE_HOLD = True
 FOOT_FLAT_K = 0.3
 FOOT_FLAT_DEADBAND = 0.1
 FOOT_FLAT_YAW_MAX = 0.03
+# The stance sole rolling onto its toes in single support (its heel up more than TIPTOE_DEADBAND rad; steady walking's
+# planned heel rise before the lift is at most 0.16 rad, and the soles of 20 s walks at 1.0-1.6 m/s come up 0.2 at
+# most): the capture-point law still asks for the pressure at the toe edge, with a torque sized for the body's
+# weight, and once the sole tips that torque rolls it further and lifts the body (session 35: stop draw 742, slowing
+# from 1.27 m/s, rose 15 cm on a sole pitched 62 deg and fell). The ankle then dorsiflexes by TIPTOE_K x m g L per
+# radian beyond, bringing the heel back down.
+TIPTOE_K = 2.0
+TIPTOE_DEADBAND = 0.25
 # The swing hip's roll servo is fed SWING_ROLL_FF of its target's rate (times the servo's own kv / kp, so that at 1 its
 # damping would act on the error's rate alone). The target is the leg's IK against the measured pelvis, so its rate
 # carries the pelvis' sway: the servo's damping then holds the swinging leg half to the world rather than wholly to
@@ -1797,7 +1805,12 @@ class WalkController:
         cop_f, cop_l = c * dx + s_ * dy, -s_ * dx + c * dy
         wgt = self.b.mass * G
         side = 1.0 if st == "l" else -1.0
-        self._ankle_torque(q, m, f"ankle_{st}_pitch", -wgt * cop_f)  # dorsiflexion: pressure to the heel
+        tau_pitch = -wgt * cop_f  # dorsiflexion: pressure to the heel
+        tip = m.foot_pitch[st] - TIPTOE_DEADBAND
+        if tip > 0.0 and TIPTOE_K > 0.0:
+            # the sole rolling onto its toes: the heel back down (TIPTOE_*)
+            tau_pitch += TIPTOE_K * self._mgl * tip
+        self._ankle_torque(q, m, f"ankle_{st}_pitch", tau_pitch)
         tau_roll = -side * wgt * cop_l  # eversion: pressure inwards
         r = m.foot_roll[st]
         if (

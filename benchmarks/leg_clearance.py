@@ -28,27 +28,29 @@ KINDS = ("hip", "thigh", "knee", "shank", "ankle", "sole")
 BELOW_KNEE = frozenset(("shank", "ankle", "sole"))
 
 
-def closest(res) -> dict[str, float]:
-    """Per pair of geom kinds (``"shank-sole"``: a shank of one leg and the sole of the other, either way), the
-    smallest distance (m) between the two legs over the result's frames."""
+def pair_minima(res, pairs: list[tuple[str, str, str]], first_frame: int = 0) -> dict[str, float]:
+    """Per key of ``pairs`` ((key, geom name, geom name), keys may repeat), the smallest distance (m) between the two
+    geoms over the result's frames from ``first_frame`` on (``mujoco.mj_geomDistance``; negative: overlapping)."""
     model = res.model()
     data = mujoco.MjData(model)
-    ids = {s: [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{k}_{s}") for k in KINDS] for s in "lr"}
-    pairs = [
-        ("-".join(sorted((ka, kb))), a, b)
-        for ka, a in zip(KINDS, ids["l"], strict=True)
-        for kb, b in zip(KINDS, ids["r"], strict=True)
-    ]
+    ids = [(key, model.geom(a).id, model.geom(b).id) for key, a, b in pairs]
     best: dict[str, float] = {}
     ft = np.zeros(6)
-    for q in res.qpos:
+    for q in res.qpos[first_frame:]:
         data.qpos[:] = q
         mujoco.mj_kinematics(model, data)
-        for key, a, b in pairs:
+        for key, a, b in ids:
             d = mujoco.mj_geomDistance(model, data, a, b, 0.1, ft)
             if d < best.get(key, np.inf):
                 best[key] = d
     return best
+
+
+def closest(res) -> dict[str, float]:
+    """Per pair of geom kinds (``"shank-sole"``: a shank of one leg and the sole of the other, either way), the
+    smallest distance (m) between the two legs over the result's frames."""
+    pairs = [("-".join(sorted((ka, kb))), f"{ka}_l", f"{kb}_r") for ka in KINDS for kb in KINDS]
+    return pair_minima(res, pairs)
 
 
 def is_below_knee(key: str) -> bool:

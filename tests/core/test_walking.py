@@ -832,7 +832,7 @@ def test_a_stance_sole_rolling_onto_its_toes_is_turned_back_down():
 def test_a_walker_slowing_hard_stays_on_its_soles():
     """`benchmarks.stop_survey` draw 742 (a 1.62 m, 82 kg man with long strides and an 11.5 deg lean) slows from
     1.27 m/s towards his goal. His stance ankle asked for the pressure at the toe edge to brake, the sole tipped onto its
-    toes and rolled on to 85 deg, the body rose 15 cm and he fell at 15.2 s. Now a sole pitched beyond
+    toes and rolled on to 62 deg within 0.4 s, the body rose 15 cm and he fell at 15.2 s. Now a sole pitched beyond
     controller.TIPTOE_DEADBAND is turned back down (TIPTOE_K): his soles pitch at most 0.5 rad in single support, and
     he reaches his goal and stops."""
     from benchmarks.stop_survey import stop_scenario

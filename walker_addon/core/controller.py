@@ -577,7 +577,8 @@ FOOT_FLAT_YAW_MAX = 0.03
 # most): the capture-point law still asks for the pressure at the toe edge, with a torque sized for the body's
 # weight, and once the sole tips that torque rolls it further and lifts the body (session 35: stop draw 742, slowing
 # from 1.27 m/s, rose 15 cm on a sole pitched 62 deg and fell). The ankle then dorsiflexes by TIPTOE_K x m g L per
-# radian beyond, bringing the heel back down.
+# radian beyond, bringing the heel back down. 0.5 / 1 / 2: 274 / 274 / 276 of 352 pushes (13 push grids and the
+# contract scan; 275 without), the surveys alike; a deadband of 0.35 rad, 275 (docs/method.md, session 35).
 TIPTOE_K = 2.0
 TIPTOE_DEADBAND = 0.25
 # The swing hip's roll servo is fed SWING_ROLL_FF of its target's rate (times the servo's own kv / kp, so that at 1 its

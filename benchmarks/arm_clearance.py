@@ -19,16 +19,19 @@ from benchmarks.leg_clearance import pair_minima
 from walker_addon.core.scenario import parse_scenario
 from walker_addon.core.simulation import simulate
 
-# (height m, mass kg, sex, speed m/s): the default walker, then heavier and lighter builds across the range
+# (height m, mass kg, sex, speed m/s)
 BUILDS = (
-    (1.75, 70.0, "male", 1.3),
+    (1.75, 70.0, "male", 1.3),  # the default walker
+    # heavier than the default's body-mass index: their shoulders broadened
     (1.75, 90.0, "male", 1.3),
     (1.75, 120.0, "male", 1.2),
     (1.65, 75.0, "female", 1.2),
     (1.6, 95.0, "female", 1.1),
+    # and at the range's corners
     (1.4, 100.0, "male", 1.0),
     (1.4, 120.0, "female", 1.0),
     (2.1, 120.0, "male", 1.4),
+    # lighter: as they were
     (1.9, 60.0, "female", 1.3),
     (1.4, 40.0, "male", 1.0),
 )

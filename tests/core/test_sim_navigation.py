@@ -441,11 +441,10 @@ def test_a_wide_stance_shifts_its_weight_to_rest_over_the_kept_foot():
     draw 11, a 1.77 m, 97.5 kg woman standing 2.6 apart, who now stands wider than a closing step is taken from; in
     session 32 draw 570, who since session 33 comes to rest without a closing step; in session 33 draw 1173, who since
     session 34 does too; in session 34 draw 1264, who since the shoulders broadened with girth in session 35 does too).
-    The weight shift
-    before the closing step used to drive the capture point onto the kept foot with a constant centre of pressure: draw
-    11's body left it at 0.28 m/s and tipped out over that foot. The shift now moves the centre of mass along a minimum-jerk path that arrives at rest
-    (controller.TIDY_SHIFT_S), and starts only once the body has been still on both feet (TIDY_SETTLE_S); the kept
-    knee bends no further than TIDY_KNEE_MAX meanwhile."""
+    The weight shift before the closing step used to drive the capture point onto the kept foot with a constant centre
+    of pressure: draw 11's body left it at 0.28 m/s and tipped out over that foot. The shift now moves the centre of
+    mass along a minimum-jerk path that arrives at rest (controller.TIDY_SHIFT_S), and starts only once the body has
+    been still on both feet (TIDY_SETTLE_S); the kept knee bends no further than TIDY_KNEE_MAX meanwhile."""
     from benchmarks.stop_survey import stop_scenario
     from walker_addon.core import controller as ctl_mod
 
@@ -480,8 +479,8 @@ def test_a_staggered_wide_stance_shifts_onto_the_rear_foot():
     test walked draw 251, a 1.49 m, 53 kg woman standing 2.7 hip widths apart with her feet staggered by 0.25 m, who
     since then comes to rest without a closing step.) Shifting her weight onto the nearer, front foot to close the
     stance, draw 251's rear ankle reached its dorsiflexion stop and could not push her over the front foot: she rolled
-    back and fell. With the feet staggered by more than
-    controller.TIDY_STAGGER_M the weight now goes onto the rear foot, and the front foot steps back beside it."""
+    back and fell. With the feet staggered by more than controller.TIDY_STAGGER_M the weight now goes onto the rear
+    foot, and the front foot steps back beside it."""
     from benchmarks.stop_survey import stop_scenario
 
     sim = Simulation(parse_scenario(stop_scenario(1494)))
